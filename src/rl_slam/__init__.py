@@ -1,0 +1,1 @@
+"""rl_slam: map-less DDPG navigation trained with a SLAM-shaped reward."""

@@ -1,0 +1,1 @@
+"""ROS-free simulator core: worlds, robots, lidars, odometry, episodes (PyBullet, headless)."""

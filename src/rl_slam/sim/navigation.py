@@ -1,0 +1,134 @@
+"""Navigation episodes on top of the simulator: starts, goals, and the outcome of every step."""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple
+
+from .episodes import Episode, EpisodeError, EpisodeSampler, FreeSpaceGrid
+from .odometry import Pose2D
+from .simulator import Simulator
+from .world import World
+
+
+class Outcome(enum.IntEnum):
+    RUNNING = 0
+    REACHED = 1
+    """Within goal_tolerance of the goal (the paper's d_min)."""
+    COLLIDED = 2
+    """Touched a wall or an obstacle: a terminal state."""
+    TIMED_OUT = 3
+    """max_steps executed without reaching or colliding: a truncation, not a terminal state."""
+
+
+@dataclass(frozen=True)
+class EpisodeParams:
+    goal_tolerance: float = 0.2
+    """d_min (m): the goal is reached when the robot's centre is this close to it."""
+    min_goal_distance: float = 1.0
+    """Straight-line distance (m) a sampled goal keeps from the start."""
+    max_steps: int = 1000
+    """Steps after which an episode times out (the paper: 1000 in training, 300 in evaluation)."""
+
+
+@dataclass(frozen=True)
+class StepOutcome:
+    outcome: Outcome
+    step: int
+    goal_distance: float
+    """Ground-truth distance (m) from the robot's centre to the goal after the step."""
+
+
+class NavigationSim:
+    """A Simulator running episodes: reset() places robot and goal, step() executes one command."""
+
+    def __init__(self, simulator: Simulator, params: EpisodeParams = EpisodeParams(), seed: int = 0) -> None:
+        self.simulator = simulator
+        self.params = params
+        self.grid = FreeSpaceGrid(simulator.world, simulator.robot.radius)
+        self.sampler = EpisodeSampler(self.grid, params.min_goal_distance, seed)
+        self.episode: Optional[Episode] = None
+        self.steps = 0
+        self.outcome = Outcome.RUNNING
+        self._episodes_started = 0
+
+    @property
+    def world(self) -> World:
+        return self.simulator.world
+
+    def load_world(self, world: World) -> None:
+        """Switches worlds; the next reset() samples in the new one."""
+        grid = FreeSpaceGrid(world, self.simulator.robot.radius)
+        self.simulator.load_world(world)
+        self.grid = grid
+        self.sampler.grid = grid
+        self.episode = None
+
+    def reset(self, seed: Optional[int] = None, start: Optional[Pose2D] = None,
+              goal: Optional[Sequence[float]] = None) -> Episode:
+        """Starts a new episode. `seed` restarts the episode sequence; a given start or goal replaces the sampled
+        one and is checked: inside the room, clear of obstacles by the robot's size, goal reachable from start.
+        Raises EpisodeError (and keeps the current episode) if they cannot be used."""
+        if seed is not None:
+            self.sampler.seed(seed)
+        sampled_start, sampled_goal = self.sampler.sample()
+        start = sampled_start if start is None else tuple(float(v) for v in start)
+        goal_xy = sampled_goal if goal is None else (float(goal[0]), float(goal[1]))
+        self._check_point("start", start[:2])
+        self._check_point("goal", goal_xy)
+        if self.simulator.in_collision(start):
+            raise EpisodeError(f"start ({start[0]:.2f}, {start[1]:.2f}, {start[2]:.2f}) puts the robot in collision")
+        if self.grid.component(start[:2]) != self.grid.component(goal_xy):
+            raise EpisodeError(f"goal ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) cannot be reached from the start "
+                               f"({start[0]:.2f}, {start[1]:.2f}) without a collision")
+        self.simulator.teleport(start)
+        self.episode = Episode(self._episodes_started, start, goal_xy)
+        self._episodes_started += 1
+        self.steps = 0
+        self.outcome = Outcome.RUNNING
+        return self.episode
+
+    def step(self, linear: float, angular: float) -> StepOutcome:
+        if self.episode is None:
+            raise RuntimeError("step() before reset()")
+        result = self.simulator.step(linear, angular)
+        self.steps += 1
+        distance = self.goal_distance()
+        if result.collided:
+            self.outcome = Outcome.COLLIDED
+        elif distance <= self.params.goal_tolerance:
+            self.outcome = Outcome.REACHED
+        elif self.steps >= self.params.max_steps:
+            self.outcome = Outcome.TIMED_OUT
+        else:
+            self.outcome = Outcome.RUNNING
+        return StepOutcome(self.outcome, self.steps, distance)
+
+    def goal_distance(self) -> float:
+        assert self.episode is not None
+        pose = self.simulator.pose
+        return math.hypot(self.episode.goal[0] - pose[0], self.episode.goal[1] - pose[1])
+
+    def goal_in_robot_frame(self) -> Tuple[float, float]:
+        """(distance m, bearing rad) of the goal from the true pose: the paper's polar goal input."""
+        assert self.episode is not None
+        x, y, yaw = self.simulator.pose
+        dx, dy = self.episode.goal[0] - x, self.episode.goal[1] - y
+        bearing = math.atan2(dy, dx) - yaw
+        return math.hypot(dx, dy), math.atan2(math.sin(bearing), math.cos(bearing))
+
+    def _check_point(self, what: str, xy: Sequence[float]) -> None:
+        if not all(math.isfinite(v) for v in xy):
+            raise EpisodeError(f"{what} must be finite, got ({xy[0]}, {xy[1]})")
+        hx, hy = self.world.half_extent
+        if not self.world.contains(xy):
+            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies outside the room "
+                               f"[{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}] of '{self.world.name}'")
+        clearance = float(self.world.signed_distance(xy)[0])
+        if clearance < 0.0:
+            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies inside an obstacle of '{self.world.name}'")
+        if self.grid.component(xy) == 0:
+            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) is {clearance:.2f} m from an obstacle: the "
+                               f"robot needs {self.grid.clearance:.2f} m to stand there")

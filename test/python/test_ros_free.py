@@ -1,0 +1,23 @@
+"""The cores must import without ROS: a stray `import rospy` (or of generated messages) fails here."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+
+
+def test_cores_import_without_rospy():
+    code = ("import sys; sys.path.insert(0, %r)\n"
+            "for name in ('rospy', 'rosgraph', 'rl_slam.msg', 'rl_slam.srv', 'tf2_ros'): sys.modules[name] = None\n"
+            "import rl_slam.sim.world, rl_slam.sim.simulator, rl_slam.sim.navigation, rl_slam.sim.render\n" % str(SRC))
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+def test_python_files_parse_as_python_3_8():
+    import ast
+
+    for path in list(SRC.rglob("*.py")) + list((SRC.parent / "scripts").iterdir()) + list(
+            (SRC.parent / "test").rglob("*.py")):
+        ast.parse(path.read_text(), filename=str(path), feature_version=(3, 8))

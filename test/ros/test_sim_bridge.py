@@ -1,0 +1,167 @@
+#!/usr/bin/env python3
+"""sim_bridge_node on a real master: topics with their types and frames, tf, lockstep /clock, services."""
+
+import math
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import Point, Pose2D, PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from visualization_msgs.msg import MarkerArray
+
+from rl_slam.msg import EpisodeStatus
+from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
+
+TIMEOUT = 20.0  # wall-clock seconds: simulated time stands still in lockstep, so never rospy.sleep here
+
+
+def wait_for(predicate, timeout=TIMEOUT):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.005)
+    return False
+
+
+class SimBridgeTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("sim_bridge_test")
+        cls.latest = {}
+        cls.clock_stamps = []
+        cls.lock = threading.Lock()
+        topics = {"scan": LaserScan, "agent_scan": LaserScan, "odom": Odometry,
+                  "sim_bridge/ground_truth": Odometry, "sim_bridge/episode_status": EpisodeStatus,
+                  "sim_bridge/goal": PoseStamped, "sim_bridge/markers": MarkerArray}
+        cls.subscribers = [rospy.Subscriber(name, kind, cls._store, callback_args=name, queue_size=100)
+                           for name, kind in topics.items()]
+        cls.subscribers.append(rospy.Subscriber("/clock", Clock, cls._on_clock, queue_size=1000))
+        cls.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=10)
+        rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
+        cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
+        cls.load_world = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)
+        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0)
+        cls.tf_buffer = tf2_ros.Buffer()
+        cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
+
+    @classmethod
+    def _store(cls, msg, name):
+        with cls.lock:
+            cls.latest[name] = msg
+
+    @classmethod
+    def _on_clock(cls, msg):
+        with cls.lock:
+            cls.clock_stamps.append(msg.clock.to_nsec())
+
+    def status(self):
+        with self.lock:
+            return self.latest.get("sim_bridge/episode_status")
+
+    def step(self, v=0.1, w=0.0):
+        """One lockstep step: publish a command, wait until the status of the next step arrives."""
+        before = self.status()
+        self.cmd_pub.publish(Twist(linear=Point(v, 0, 0), angular=Point(0, 0, w)))
+        self.assertTrue(wait_for(lambda: self.status() is not before and self.status().header.stamp
+                                 > before.header.stamp), "no episode_status after cmd_vel")
+        return self.status()
+
+    def start_episode(self, **fields):
+        response = self.reset(ResetEpisodeRequest(**fields))
+        self.assertTrue(response.success, response.message)
+        self.assertTrue(wait_for(lambda: self.status() is not None and self.status().episode == response.episode
+                                 and self.status().step == 0))
+        return response
+
+    def test_topics_types_and_frames(self):
+        self.start_episode()
+        self.step()
+        self.assertTrue(wait_for(lambda: len(self.latest) == 7), f"missing topics: {sorted(self.latest)}")
+        with self.lock:
+            latest = dict(self.latest)
+        self.assertEqual(latest["scan"].header.frame_id, "laser")
+        self.assertEqual(len(latest["scan"].ranges), 360)
+        self.assertEqual(len(latest["agent_scan"].ranges), 40)
+        self.assertAlmostEqual(latest["agent_scan"].angle_max - latest["agent_scan"].angle_min, math.pi, places=5)
+        self.assertAlmostEqual(latest["agent_scan"].range_min, 0.2, places=5)
+        self.assertAlmostEqual(latest["agent_scan"].range_max, 2.0, places=5)
+        for ranges, scan in ((r, latest["agent_scan"]) for r in latest["agent_scan"].ranges):
+            self.assertTrue(math.isinf(ranges) or scan.range_min <= ranges <= scan.range_max)
+        self.assertEqual((latest["odom"].header.frame_id, latest["odom"].child_frame_id), ("odom", "base_link"))
+        truth = latest["sim_bridge/ground_truth"]
+        self.assertEqual((truth.header.frame_id, truth.child_frame_id), ("map", "base_link"))
+        self.assertEqual(latest["sim_bridge/goal"].header.frame_id, "map")
+        self.assertGreater(len(latest["sim_bridge/markers"].markers), 4)
+        stamp = latest["odom"].header.stamp
+        self.assertTrue(wait_for(lambda: self.tf_buffer.can_transform("odom", "base_link", stamp)))
+        self.assertTrue(wait_for(lambda: self.tf_buffer.can_transform("base_link", "laser", rospy.Time(0))))
+
+    def test_lockstep_advances_clock_by_one_control_period_per_step(self):
+        self.start_episode()
+        start = self.status().header.stamp.to_nsec()
+        with self.lock:
+            self.clock_stamps.clear()
+        for i in range(1, 21):
+            status = self.step(0.2, 0.3)
+            self.assertEqual(status.header.stamp.to_nsec() - start, i * 100_000_000)
+        self.assertTrue(wait_for(lambda: len(self.clock_stamps) >= 20))
+        with self.lock:
+            stamps = list(self.clock_stamps)
+        self.assertEqual([b - a for a, b in zip(stamps, stamps[1:])], [100_000_000] * (len(stamps) - 1))
+        # Nothing moves while nobody commands.
+        before = self.status()
+        time.sleep(0.3)
+        self.assertIs(self.status(), before)
+
+    def test_reset_with_seed_repeats_the_episode(self):
+        first = self.start_episode(reseed=True, seed=11)
+        second = self.start_episode(reseed=True, seed=11)
+        other = self.start_episode(reseed=True, seed=12)
+        self.assertEqual((first.start, first.goal), (second.start, second.goal))
+        self.assertNotEqual((first.start, first.goal), (other.start, other.goal))
+        self.assertGreater(second.episode, first.episode)
+
+    def test_reset_with_given_start_and_goal(self):
+        response = self.start_episode(set_start=True, start=Pose2D(-2.3, 0.0, 0.0), set_goal=True,
+                                      goal=Point(2.3, 0.0, 0.0))
+        self.assertAlmostEqual(response.goal.x, 2.3)
+        self.assertTrue(wait_for(lambda: "sim_bridge/ground_truth" in self.latest
+                                 and abs(self.latest["sim_bridge/ground_truth"].pose.pose.position.x + 2.3) < 1e-6))
+
+    def test_reset_refuses_goal_inside_obstacle_or_outside_room(self):
+        before = self.start_episode()
+        inside = self.reset(ResetEpisodeRequest(set_goal=True, goal=Point(-1.9, -0.9, 0.0)))  # an Env-1 box
+        self.assertFalse(inside.success)
+        self.assertIn("inside an obstacle", inside.message)
+        outside = self.reset(ResetEpisodeRequest(set_goal=True, goal=Point(9.0, 0.0, 0.0)))
+        self.assertFalse(outside.success)
+        self.assertIn("outside the room", outside.message)
+        self.assertEqual(self.status().episode, before.episode)  # the running episode is kept
+        self.step()
+
+    def test_non_finite_command_stops_the_robot(self):
+        self.start_episode()
+        for _ in range(5):
+            self.step(0.25, 0.0)
+        status = self.step(float("nan"), 0.0)
+        self.assertEqual(status.step, 6)
+        for _ in range(3):
+            self.step(float("inf"), float("nan"))
+        with self.lock:
+            self.assertEqual(self.latest["odom"].twist.twist.linear.x, 0.0)
+
+    def test_load_world_refuses_unknown_world(self):
+        response = self.load_world("no_such_world")
+        self.assertFalse(response.success)
+        self.assertIn("unknown world", response.message)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rl_slam", "sim_bridge_test", SimBridgeTest)

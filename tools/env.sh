@@ -1,0 +1,9 @@
+# Source this file for a shell where `rosrun rl_slam ...` and `roslaunch rl_slam ...` work, after
+# `bash tools/setup.sh` (or either README command) has run:  source tools/env.sh
+# shellcheck source=tools/paths.sh
+source "$(dirname "${BASH_SOURCE[0]}")/paths.sh"
+# shellcheck disable=SC1091
+source "$rl_slam_workspace_dir/devel/setup.bash"
+# The venv's python3 (it sees Debian's ROS) before pyenv's, for scripts whose shebang says python3.
+export PATH="$rl_slam_venv_dir/bin:$PATH"
+export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Installs everything rl_slam needs on a fresh Debian 12 or 13 machine, as root, and builds a catkin
+# workspace around this checkout. Idempotent: each step is skipped when its result is already there.
+#
+#   bash tools/setup.sh            # install + build; prints the file to source
+#
+# Results, in a folder per checkout (tools/paths.sh; ~/.cache/rl_slam/<checkout>-<hash>/, or $RL_SLAM_STATE_DIR):
+#   venv/       Python environment that sees Debian's ROS (system site packages) + torch + pybullet
+#   catkin_ws/  catkin workspace whose src/rl_slam links to this checkout
+set -euo pipefail
+
+# shellcheck source=tools/paths.sh
+source "$(dirname "${BASH_SOURCE[0]}")/paths.sh"
+repo_dir=$rl_slam_repo_dir
+venv_dir=$rl_slam_venv_dir
+workspace_dir=$rl_slam_workspace_dir
+stamp_dir="$rl_slam_state_dir/stamps"
+mkdir -p "$stamp_dir"
+
+log() { printf '[setup] %s\n' "$*"; }
+
+debian_major=$(cut -d. -f1 /etc/debian_version)
+case "$debian_major" in
+  12|13) ;;
+  trixie*) debian_major=13 ;;
+  *) echo "setup.sh: Debian 12 or 13 is required, /etc/debian_version says '$(cat /etc/debian_version)'" >&2; exit 1 ;;
+esac
+
+# Debian packages. --no-install-recommends keeps it small, so the python3-*-msgs packages (the
+# ros-*-msgs ones carry only .msg files), rosbash, gtest and the dynamic_reconfigure header lib are explicit.
+apt_packages=(
+  build-essential cmake pkg-config libeigen3-dev libgtest-dev
+  ros-core-dev catkin catkin-lint rosbash tf2-tools
+  libroscpp-dev librostest-dev libtf2-ros-dev libtf2-dev libtf2-geometry-msgs-dev
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  python3-rospy python3-rostest python3-rosunit python3-roslaunch python3-rosbag python3-rosnode python3-rostopic
+  python3-rosservice python3-rosparam python3-rosgraph python3-tf2-ros python3-tf2-geometry-msgs
+  ros-std-msgs python3-std-msgs ros-std-srvs python3-std-srvs libstd-srvs-dev
+  ros-geometry-msgs python3-geometry-msgs ros-sensor-msgs python3-sensor-msgs
+  ros-nav-msgs python3-nav-msgs ros-visualization-msgs python3-visualization-msgs
+  ros-rosgraph-msgs python3-rosgraph-msgs ros-tf2-msgs python3-tf2-msgs
+  python3-numpy python3-yaml python3-venv python3-dev python3-pip
+)
+apt_stamp="$stamp_dir/apt-$(printf '%s\n' "${apt_packages[@]}" | sha1sum | cut -c1-12)"
+if [ ! -e "$apt_stamp" ]; then
+  log "installing Debian packages (${#apt_packages[@]})"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${apt_packages[@]}" >/dev/null
+  touch "$apt_stamp"
+else
+  log "Debian packages: already installed"
+fi
+
+# Python environment on the system interpreter, which is the one Debian's ROS is built for.
+if [ ! -x "$venv_dir/bin/python" ]; then
+  log "creating $venv_dir (system site packages, so rospy and the msgs are visible)"
+  /usr/bin/python3 -m venv --system-site-packages "$venv_dir"
+fi
+py="$venv_dir/bin/python"
+pip_stamp="$stamp_dir/pip-$(sha1sum "$repo_dir/tools/requirements.txt" | cut -c1-12)-deb$debian_major"
+if [ ! -e "$pip_stamp" ]; then
+  if [ "$debian_major" = 12 ]; then
+    # Python 3.11: the local CPU wheel of torch and pybullet's cp311 wheel.
+    log "installing torch 2.13.0 (CPU) and the Python requirements"
+    "$py" -m pip install -q torch==2.13.0
+  else
+    # Python 3.13: Debian's CPU torch; pybullet has no cp313 wheel and is built from source (~7 min).
+    log "installing python3-torch from Debian and building pybullet from source"
+    apt-get install -y -qq --no-install-recommends python3-torch >/dev/null
+    CFLAGS="-Wno-error=incompatible-pointer-types" "$py" -m pip install -q --no-binary pybullet pybullet
+  fi
+  "$py" -m pip install -q -r "$repo_dir/tools/requirements.txt"
+  touch "$pip_stamp"
+else
+  log "Python requirements: already installed"
+fi
+
+# Catkin workspace around this checkout, configured with the venv's interpreter (not pyenv's python3).
+mkdir -p "$workspace_dir/src"
+[ -L "$workspace_dir/src/rl_slam" ] || ln -sfn "$repo_dir" "$workspace_dir/src/rl_slam"
+log "building the catkin workspace"
+(
+  cd "$workspace_dir"
+  unset PYTHONPATH
+  export PATH="$venv_dir/bin:/usr/bin:/bin:$PATH"
+  catkin_make -DPYTHON_EXECUTABLE="$py" -DCMAKE_BUILD_TYPE=Release -j2 >"$workspace_dir/build.log" 2>&1 ||
+    { tail -n 40 "$workspace_dir/build.log"; echo "setup.sh: catkin_make failed, full log: $workspace_dir/build.log" >&2; exit 1; }
+)
+log "ready: source $repo_dir/tools/env.sh"

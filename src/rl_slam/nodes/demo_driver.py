@@ -21,6 +21,7 @@ class DemoDriverNode:
     MAX_TURN = 1.0  # rad/s
     SLOW_DOWN = 0.6  # m: free space ahead below which the robot slows and turns away
     STOP = 0.25  # m
+    HALF_WIDTH = 0.2  # m: half the ROSbot's width plus a margin
 
     def __init__(self) -> None:
         self._odom: Optional[Odometry] = None
@@ -61,13 +62,16 @@ class DemoDriverNode:
         dx = self._goal.pose.position.x - pose.position.x
         dy = self._goal.pose.position.y - pose.position.y
         bearing = math.atan2(math.sin(math.atan2(dy, dx) - yaw), math.cos(math.atan2(dy, dx) - yaw))
-        ahead = float(ranges[np.abs(angles) < 0.5].min())
+        # Obstacle points in the robot's frame; "ahead" is the free length of the corridor the body sweeps.
+        xs, ys = ranges * np.cos(angles), ranges * np.sin(angles)
+        in_corridor = (np.abs(ys) < self.HALF_WIDTH) & (xs > 0.0)
+        ahead = float(xs[in_corridor].min()) if in_corridor.any() else float(scan.range_max)
         turn = 1.5 * bearing
-        if ahead < self.SLOW_DOWN:
+        if ahead < self.SLOW_DOWN or ranges.min() < self.STOP:
             left, right = ranges[angles > 0].mean(), ranges[angles < 0].mean()
             turn = self.MAX_TURN if left > right else -self.MAX_TURN
         speed = self.MAX_SPEED * float(np.clip((ahead - self.STOP) / (self.SLOW_DOWN - self.STOP), 0.0, 1.0))
-        speed *= max(0.0, math.cos(bearing)) if ahead >= self.SLOW_DOWN else 1.0
+        speed *= max(0.0, math.cos(bearing))
         cmd = Twist()
         cmd.linear.x = speed
         cmd.angular.z = float(np.clip(turn, -self.MAX_TURN, self.MAX_TURN))

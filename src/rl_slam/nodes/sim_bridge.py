@@ -132,7 +132,10 @@ class SimBridgeNode:
         while not rospy.is_shutdown():
             with self._lock:
                 fresh = self.nav.simulator.time - self._last_cmd_time <= self.params.cmd_vel_timeout
-                self._step(self._last_cmd if fresh else (0.0, 0.0))
+                try:
+                    self._step(self._last_cmd if fresh else (0.0, 0.0))
+                except rospy.ROSException:
+                    return  # publishers closed: the node is shutting down
             next_tick += period
             time.sleep(max(0.0, next_tick - time.monotonic()))
 

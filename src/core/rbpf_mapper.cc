@@ -1,0 +1,331 @@
+#include "rl_slam/core/rbpf_mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include <Eigen/Dense>
+
+#include "parallel_executor.h"
+#include "rl_slam/core/particle_weights.h"
+
+namespace rl_slam::core {
+
+// One node per particle per integrated scan; resampling shares parents, so a
+// particle's lineage is its chain of parents.
+struct RbpfMapper::TrajectoryNode {
+  TrajectoryPose pose;
+  std::shared_ptr<TrajectoryNode> parent;
+
+  TrajectoryNode(const TrajectoryPose& node_pose, std::shared_ptr<TrajectoryNode> node_parent)
+      : pose(node_pose), parent(std::move(node_parent)) {}
+  // Unlinks the chain iteratively: a recursive release of thousands of
+  // nodes could overflow the stack.
+  ~TrajectoryNode() {
+    std::shared_ptr<TrajectoryNode> next = std::move(parent);
+    while (next && next.use_count() == 1) next = std::move(next->parent);
+  }
+};
+
+struct RbpfMapper::PreparedScan {
+  MatchPoints match_points;
+  std::vector<Eigen::Vector2d> map_end_points;  // laser frame
+  std::vector<uint8_t> map_hits;
+};
+
+const char* ToString(AddScanStatus status) {
+  switch (status) {
+    case AddScanStatus::kIntegrated:
+      return "integrated";
+    case AddScanStatus::kIntegratedAfterReset:
+      return "integrated after a reset (time went backwards)";
+    case AddScanStatus::kBelowUpdateThresholds:
+      return "below the update thresholds";
+    case AddScanStatus::kNoUsableBeams:
+      return "no usable beams";
+    case AddScanStatus::kRejectedEmptyScan:
+      return "rejected: empty scan";
+    case AddScanStatus::kRejectedBeamCountChanged:
+      return "rejected: beam count differs from the first scan";
+    case AddScanStatus::kRejectedInvalidInput:
+      return "rejected: non-finite odometry, timestamp or beam angles";
+  }
+  return "unknown status";
+}
+
+namespace {
+
+const MapperOptions& Validated(const MapperOptions& options) {
+  options.Validate();
+  return options;
+}
+
+int ResolveThreadCount(int requested) {
+  if (requested > 0) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+}  // namespace
+
+RbpfMapper::RbpfMapper(const MapperOptions& options)
+    : options_(Validated(options)),
+      motion_model_(options.motion),
+      scan_matcher_(options.matcher),
+      rng_(options.seed),
+      executor_(std::make_unique<ParallelExecutor>(ResolveThreadCount(options.num_threads))) {}
+
+RbpfMapper::~RbpfMapper() = default;
+
+void RbpfMapper::Reset() {
+  previous_segment_trajectory_ = BestTrajectory();
+  particles_.clear();
+  online_trajectory_.clear();
+  has_first_scan_ = false;
+  beam_count_ = 0;
+  best_particle_ = 0;
+  linear_distance_since_update_ = 0.0;
+  angular_distance_since_update_ = 0.0;
+  num_scans_integrated_ = 0;
+  num_resamplings_ = 0;
+  last_neff_ = 0.0;
+  last_weight_entropy_ = 0.0;
+  ++num_resets_;
+}
+
+RbpfMapper::PreparedScan RbpfMapper::PrepareScan(const RangeScan& scan) const {
+  PreparedScan prepared;
+  const size_t num_beams = scan.ranges_meters.size();
+  std::vector<double> angles(num_beams), match_ranges(num_beams);
+  for (size_t i = 0; i < num_beams; ++i) {
+    angles[i] = scan.angle_min_radians + static_cast<double>(i) * scan.angle_increment_radians;
+    const double range = scan.ranges_meters[i];
+    match_ranges[i] = std::numeric_limits<double>::quiet_NaN();
+    // NaN fails every comparison below, so it is dropped with the rest.
+    if (!(range > 0.0 && range >= options_.min_range_meters &&
+          range <= options_.max_range_meters)) {
+      continue;
+    }
+    const Eigen::Vector2d direction(std::cos(angles[i]), std::sin(angles[i]));
+    if (range <= options_.max_usable_range_meters) {
+      match_ranges[i] = range;
+      prepared.map_end_points.push_back(range * direction);
+      prepared.map_hits.push_back(1);
+    } else {
+      // Too far to trust its end point, still evidence of free space.
+      prepared.map_end_points.push_back(options_.max_usable_range_meters * direction);
+      prepared.map_hits.push_back(0);
+    }
+  }
+  prepared.match_points = ScanMatcher::MakeMatchPoints(
+      angles, match_ranges, options_.grid.resolution_meters, options_.matcher.beam_skip);
+  return prepared;
+}
+
+std::vector<double> RbpfMapper::NormalizedWeights() const {
+  std::vector<double> log_weights;
+  log_weights.reserve(particles_.size());
+  for (const Particle& particle : particles_) log_weights.push_back(particle.log_weight);
+  // gmapping's smoothing: the log-likelihood is divided by ogain * N.
+  return NormalizeLogWeights(log_weights,
+                             1.0 / (options_.observation_gain * particles_.size()));
+}
+
+void RbpfMapper::IntegrateIntoMaps(const PreparedScan& prepared) {
+  executor_->ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
+    Particle& particle = particles_[i];
+    const double c = std::cos(particle.pose.theta), s = std::sin(particle.pose.theta);
+    std::vector<Eigen::Vector2d> world_end_points;
+    world_end_points.reserve(prepared.map_end_points.size());
+    for (const Eigen::Vector2d& point : prepared.map_end_points) {
+      world_end_points.emplace_back(particle.pose.x + c * point.x() - s * point.y(),
+                                    particle.pose.y + s * point.x() + c * point.y());
+    }
+    particle.map.IntegrateRays({particle.pose.x, particle.pose.y}, world_end_points,
+                               prepared.map_hits);
+  });
+}
+
+void RbpfMapper::AppendTrajectory(const RangeScan& scan) {
+  for (Particle& particle : particles_) {
+    TrajectoryPose pose{num_scans_received_ - 1, scan.timestamp_seconds, particle.pose};
+    particle.trajectory = std::make_shared<TrajectoryNode>(pose, std::move(particle.trajectory));
+  }
+}
+
+void RbpfMapper::SelectBestParticle() {
+  best_particle_ = 0;
+  for (size_t i = 1; i < particles_.size(); ++i) {
+    if (particles_[i].total_log_weight > particles_[best_particle_].total_log_weight) {
+      best_particle_ = static_cast<int>(i);
+    }
+  }
+}
+
+void RbpfMapper::ResampleIfNeeded(const std::vector<double>& weights) {
+  const size_t n = particles_.size();
+  if (last_neff_ >= options_.resample_threshold * static_cast<double>(n)) return;
+  std::uniform_real_distribution<double> offset_distribution(0.0, 1.0);
+  std::vector<Particle> resampled;
+  resampled.reserve(n);
+  for (int source : SystematicResampleIndices(weights, offset_distribution(rng_))) {
+    resampled.push_back(particles_[source]);
+    resampled.back().log_weight = 0.0;
+  }
+  particles_ = std::move(resampled);
+  ++num_resamplings_;
+}
+
+AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose) {
+  ++num_scans_received_;
+  if (scan.ranges_meters.empty()) return AddScanStatus::kRejectedEmptyScan;
+  if (!odom_pose.IsFinite() || !std::isfinite(scan.timestamp_seconds) ||
+      !std::isfinite(scan.angle_min_radians) || !std::isfinite(scan.angle_increment_radians)) {
+    return AddScanStatus::kRejectedInvalidInput;
+  }
+  if (has_first_scan_ && scan.ranges_meters.size() != beam_count_) {
+    return AddScanStatus::kRejectedBeamCountChanged;
+  }
+  bool was_reset = false;
+  if (has_first_scan_ &&
+      scan.timestamp_seconds < newest_time_ - options_.backward_time_reset_seconds) {
+    Reset();
+    was_reset = true;
+  }
+
+  const PreparedScan prepared = PrepareScan(scan);
+  const bool has_usable_beams = !prepared.map_end_points.empty();
+
+  if (!has_first_scan_) {
+    if (!has_usable_beams) return AddScanStatus::kNoUsableBeams;
+    Particle first{odom_pose, GridMap(options_.grid), 0.0, 0.0, nullptr};
+    particles_.assign(1, first);
+    IntegrateIntoMaps(prepared);
+    particles_.resize(options_.num_particles, particles_[0]);  // all share one map
+    AppendTrajectory(scan);
+    has_first_scan_ = true;
+    beam_count_ = scan.ranges_meters.size();
+    last_odom_pose_ = odom_pose;
+    last_update_time_ = newest_time_ = scan.timestamp_seconds;
+    num_scans_integrated_ = 1;
+    last_neff_ = options_.num_particles;
+    best_particle_ = 0;
+    online_trajectory_.push_back(particles_[0].trajectory->pose);
+    return was_reset ? AddScanStatus::kIntegratedAfterReset : AddScanStatus::kIntegrated;
+  }
+
+  // Motion on every accepted reading, as gmapping: the noise follows each
+  // odometry increment. Drawn sequentially so the stream is thread-independent.
+  for (Particle& particle : particles_) {
+    particle.pose = motion_model_.Sample(particle.pose, last_odom_pose_, odom_pose, rng_);
+  }
+  const Pose2d increment = Between(last_odom_pose_, odom_pose);
+  linear_distance_since_update_ += std::hypot(increment.x, increment.y);
+  angular_distance_since_update_ += std::abs(increment.theta);
+  last_odom_pose_ = odom_pose;
+  newest_time_ = std::max(newest_time_, scan.timestamp_seconds);
+  if (!has_usable_beams) return AddScanStatus::kNoUsableBeams;
+
+  const bool moved_enough = linear_distance_since_update_ >= options_.linear_update_meters ||
+                            angular_distance_since_update_ >= options_.angular_update_radians;
+  const bool waited_enough = options_.temporal_update_seconds >= 0.0 &&
+                             scan.timestamp_seconds - last_update_time_ >
+                                 options_.temporal_update_seconds;
+  if (!moved_enough && !waited_enough) return AddScanStatus::kBelowUpdateThresholds;
+
+  executor_->ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
+    Particle& particle = particles_[i];
+    const MatchResult match =
+        scan_matcher_.Optimize(particle.map, particle.pose, prepared.match_points);
+    particle.pose = match.pose;
+    const ScoreAndLikelihood evaluation =
+        scan_matcher_.Evaluate(particle.map, particle.pose, prepared.match_points);
+    particle.log_weight += evaluation.log_likelihood;
+    particle.total_log_weight += evaluation.log_likelihood;
+  });
+
+  const std::vector<double> weights = NormalizedWeights();
+  last_neff_ = EffectiveSampleSize(weights);
+  last_weight_entropy_ = WeightEntropy(weights);
+
+  // Mapping before resampling: duplicated particles then share the new tiles
+  // instead of each copying them again.
+  IntegrateIntoMaps(prepared);
+  AppendTrajectory(scan);
+  ResampleIfNeeded(weights);
+  SelectBestParticle();
+  online_trajectory_.push_back(particles_[best_particle_].trajectory->pose);
+
+  linear_distance_since_update_ = 0.0;
+  angular_distance_since_update_ = 0.0;
+  last_update_time_ = scan.timestamp_seconds;
+  ++num_scans_integrated_;
+  return was_reset ? AddScanStatus::kIntegratedAfterReset : AddScanStatus::kIntegrated;
+}
+
+const GridMap& RbpfMapper::BestMap() const {
+  static const GridMap kEmptyMap{GridOptions{}};
+  if (particles_.empty()) return kEmptyMap;
+  return particles_[best_particle_].map;
+}
+
+Pose2d RbpfMapper::BestPose() const {
+  if (particles_.empty()) return {};
+  return particles_[best_particle_].pose;
+}
+
+std::vector<TrajectoryPose> RbpfMapper::BestTrajectory() const {
+  std::vector<TrajectoryPose> trajectory;
+  if (particles_.empty()) return trajectory;
+  for (const TrajectoryNode* node = particles_[best_particle_].trajectory.get(); node != nullptr;
+       node = node->parent.get()) {
+    trajectory.push_back(node->pose);
+  }
+  std::reverse(trajectory.begin(), trajectory.end());
+  return trajectory;
+}
+
+MapperStats RbpfMapper::Stats() const {
+  MapperStats stats;
+  stats.num_particles = options_.num_particles;
+  stats.num_scans_received = num_scans_received_;
+  stats.num_scans_integrated = num_scans_integrated_;
+  stats.num_resamplings = num_resamplings_;
+  stats.num_resets = num_resets_;
+  stats.effective_sample_size = last_neff_;
+  stats.best_particle = best_particle_;
+  stats.best_pose = BestPose();
+  stats.map_confidence = BestMap().MapConfidence();
+  if (particles_.empty()) return stats;
+
+  stats.weight_entropy = last_weight_entropy_;
+  const std::vector<double> weights = NormalizedWeights();
+  // Weighted Gaussian fit; headings averaged on the circle.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double sum_cos = 0.0, sum_sin = 0.0;
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    mean.x() += weights[i] * particles_[i].pose.x;
+    mean.y() += weights[i] * particles_[i].pose.y;
+    sum_cos += weights[i] * std::cos(particles_[i].pose.theta);
+    sum_sin += weights[i] * std::sin(particles_[i].pose.theta);
+  }
+  mean.z() = std::atan2(sum_sin, sum_cos);
+  constexpr double kVarianceFloor = 1e-6;
+  Eigen::Matrix3d covariance = kVarianceFloor * Eigen::Matrix3d::Identity();
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    const Eigen::Vector3d d(particles_[i].pose.x - mean.x(), particles_[i].pose.y - mean.y(),
+                            NormalizeAngle(particles_[i].pose.theta - mean.z()));
+    covariance += weights[i] * d * d.transpose();
+  }
+  stats.pose_entropy =
+      0.5 * std::log(std::pow(2.0 * M_PI * M_E, 3.0) * covariance.determinant());
+
+  std::vector<const void*> tiles;
+  for (const Particle& particle : particles_) particle.map.AppendTileAddresses(&tiles);
+  std::sort(tiles.begin(), tiles.end());
+  stats.num_allocated_tiles =
+      static_cast<size_t>(std::unique(tiles.begin(), tiles.end()) - tiles.begin());
+  return stats;
+}
+
+}  // namespace rl_slam::core

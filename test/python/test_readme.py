@@ -1,0 +1,40 @@
+"""Every parameter the nodes read is documented in the README as `~name (type, default: ...)`."""
+
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+README = (REPO / "README.md").read_text()
+
+# (file, dataclass, parameter namespace of the node that loads it)
+PARAMETER_CLASSES = [
+    ("src/rl_slam/nodes/sim_bridge.py", "BridgeParams", "~"),
+    ("src/rl_slam/sim/lidar.py", "LidarParams", "~scan/"),
+    ("src/rl_slam/sim/lidar.py", "LidarParams", "~agent_scan/"),
+    ("src/rl_slam/sim/odometry.py", "OdometryNoise", "~odometry/"),
+    ("src/rl_slam/sim/navigation.py", "EpisodeParams", "~episode/"),
+]
+
+
+def dataclass_fields(path, name):
+    tree = ast.parse((REPO / path).read_text())
+    cls = next(node for node in ast.walk(tree) if isinstance(node, ast.ClassDef) and node.name == name)
+    return [node.target.id for node in cls.body if isinstance(node, ast.AnnAssign)]
+
+
+@pytest.mark.parametrize("path, name, namespace", PARAMETER_CLASSES)
+def test_every_parameter_is_documented(path, name, namespace):
+    fields = dataclass_fields(path, name)
+    assert fields
+    missing = [namespace + f for f in fields if not re.search(re.escape(f"`{namespace}{f}` ("), README)]
+    assert not missing, f"undocumented parameters: {missing}"
+
+
+def test_readme_opens_with_the_two_commands_ci_runs():
+    ci = (REPO / ".ci" / "run").read_text()
+    assert "bash tools/test.sh" in ci
+    first_commands = re.findall(r"```(?:bash|sh)\n(.*?)```", README, re.S)[0]
+    assert "bash tools/run.sh" in first_commands and "bash tools/test.sh" in first_commands

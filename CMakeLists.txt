@@ -9,22 +9,42 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS
   geometry_msgs
+  message_filters
   message_generation
   nav_msgs
+  roscpp
   sensor_msgs
   std_msgs
+  std_srvs
+  tf2
+  tf2_ros
   visualization_msgs
 )
 
 catkin_python_setup()
 
-add_message_files(FILES EpisodeStatus.msg)
+add_message_files(FILES EpisodeStatus.msg MapPosterior.msg)
 add_service_files(FILES LoadWorld.srv ResetEpisode.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 catkin_package(
   CATKIN_DEPENDS geometry_msgs message_runtime nav_msgs sensor_msgs std_msgs visualization_msgs
 )
+
+# The mapper: a ROS-free core (Eigen only; no catkin include paths reach it, so #include <ros/ros.h> fails there)
+# with its offline tools, then the ROS glue and the node.
+include(cmake/rl_slam_core.cmake)
+
+add_library(rl_slam_ros src/ros/mapper_ros.cc src/ros/msg_conversion.cc src/ros/param_loading.cc)
+target_include_directories(rl_slam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_include_directories(rl_slam_ros PUBLIC src/ros)
+target_link_libraries(rl_slam_ros PUBLIC rl_slam_core ${catkin_LIBRARIES})
+add_dependencies(rl_slam_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+add_executable(mapper_node src/mapper_node.cc)
+target_link_libraries(mapper_node PRIVATE rl_slam_ros)
+
+install(TARGETS mapper_node rbpf_offline relations_error RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Python executables: thin shims over rl_slam.nodes / rl_slam tools. catkin writes devel-space relays that run
 # them with the interpreter this workspace was configured with (the one that sees Debian's ROS).
@@ -41,8 +61,18 @@ if(CATKIN_ENABLE_TESTING)
   find_package(roslaunch REQUIRED)
   find_package(rostest REQUIRED)
   roslaunch_add_file_check(launch)
+  # The mapper core: no ROS, no roscore.
+  catkin_add_gtest(rl_slam_core_test
+    test/core/grid_map_test.cc test/core/motion_model_test.cc test/core/rbpf_mapper_test.cc
+    test/core/real_data_test.cc test/core/relation_error_test.cc test/core/scan_matcher_test.cc)
+  target_link_libraries(rl_slam_core_test rl_slam_core GTest::gtest_main)
+  # Message conversion: ROS headers, no roscore.
+  catkin_add_gtest(msg_conversion_test test/ros/msg_conversion_test.cc)
+  target_link_libraries(msg_conversion_test rl_slam_ros GTest::gtest_main)
   # The bridge node on a real master: topics, frames, lockstep /clock, reset_episode.
   add_rostest(test/ros/sim_bridge.test)
+  # The mapper behind the bridge: map, map -> odom, posterior, dynamic_map, ~reset.
+  add_rostest(test/ros/mapper_node.test)
   # ROS-free Python cores (simulator; later reward and agent): pytest, no roscore.
   set(pytest_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml)
   catkin_run_tests_target("pytest" "python" "pytest-python.xml"

@@ -8,7 +8,7 @@
   <arg name="realtime_factor" default="1.0" doc="realtime mode: simulated seconds per wall-clock second"/>
   <arg name="demo" default="true" doc="drive the robot with the reactive demo driver (false: teleop on cmd_vel)"/>
   <arg name="gui" default="false" doc="start RViz (apt-get install rviz)"/>
-  <arg name="mapper" default="false" doc="a mapper provides map -> odom (false: identity map -> odom)"/>
+  <arg name="mapper" default="false" doc="run mapper_node (false: an identity map -> odom stands in for it)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -23,6 +23,9 @@
 
   <node unless="$(arg mapper)" pkg="tf2_ros" type="static_transform_publisher" name="map_to_odom"
         args="0 0 0 0 0 0 map odom"/>
+  <include if="$(arg mapper)" file="$(find rl_slam)/launch/mapper.launch">
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
   <node if="$(arg demo)" pkg="rl_slam" type="demo_driver_node" name="demo_driver" output="screen"/>
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl_slam)/config/sim.rviz"/>
 </launch>

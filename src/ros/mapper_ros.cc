@@ -1,0 +1,171 @@
+#include "mapper_ros.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <string>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <std_msgs/Float64.h>
+#include <tf2/exceptions.h>
+
+#include "msg_conversion.h"
+#include "node_constants.h"
+#include "rl_slam/MapPosterior.h"
+
+namespace rl_slam::ros_glue {
+namespace {
+
+constexpr double kWarnPeriodSeconds = 5.0;
+
+std::vector<int64_t> OccupiedKeys(const core::DenseGrid& grid) {
+  std::vector<int64_t> keys;
+  const int64_t col0 = std::lround(grid.origin_x_meters / grid.resolution_meters);
+  const int64_t row0 = std::lround(grid.origin_y_meters / grid.resolution_meters);
+  for (int row = 0; row < grid.height; ++row) {
+    for (int col = 0; col < grid.width; ++col) {
+      if (grid.occupancy[static_cast<size_t>(row) * grid.width + col] == 100) {
+        keys.push_back(((row0 + row) << 32) ^ ((col0 + col) & 0xffffffff));
+      }
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+}  // namespace
+
+MapperRos::MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh)
+    : nh_(nh), private_nh_(private_nh), tf_listener_(tf_buffer_) {
+  LoadOptions(private_nh_, &mapper_options_, &options_);
+  mapper_ = std::make_unique<core::RbpfMapper>(mapper_options_);
+
+  map_publisher_ = nh_.advertise<nav_msgs::OccupancyGrid>(kMapTopic, 1, /*latch=*/true);
+  map_metadata_publisher_ = nh_.advertise<nav_msgs::MapMetaData>(kMapMetadataTopic, 1, /*latch=*/true);
+  entropy_publisher_ = private_nh_.advertise<std_msgs::Float64>(kEntropyTopic, 1, /*latch=*/true);
+  posterior_publisher_ = private_nh_.advertise<MapPosterior>(kPosteriorTopic, 1, /*latch=*/true);
+  dynamic_map_service_ = nh_.advertiseService(kDynamicMapService, &MapperRos::OnDynamicMap, this);
+  reset_service_ = private_nh_.advertiseService(kResetService, &MapperRos::OnReset, this);
+
+  scan_subscriber_.subscribe(nh_, kScanTopic, 5);
+  scan_filter_ = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::LaserScan>>(
+      scan_subscriber_, tf_buffer_, options_.odom_frame, 5, nh_);
+  scan_filter_->registerCallback(&MapperRos::OnScan, this);
+  scan_filter_->registerFailureCallback(
+      [this](const sensor_msgs::LaserScan::ConstPtr& msg, tf2_ros::filter_failure_reasons::FilterFailureReason reason) {
+        OnScanWithoutTransform(msg, reason);
+      });
+  ROS_INFO("mapper_node: %d particles, %.3f m cells, seed %llu; waiting for '%s' in frame %s",
+           mapper_options_.num_particles, mapper_options_.grid.resolution_meters,
+           static_cast<unsigned long long>(mapper_options_.seed), scan_subscriber_.getTopic().c_str(),
+           options_.odom_frame.c_str());
+}
+
+void MapperRos::OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& msg,
+                                       tf2_ros::filter_failure_reasons::FilterFailureReason) {
+  ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: no transform %s -> %s at %.3f: scan skipped",
+                    options_.odom_frame.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec());
+}
+
+void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+  if (++scans_received_ % options_.throttle_scans != 0) return;
+  core::RangeScan scan;
+  std::string error;
+  if (!ToRangeScan(*msg, &scan, &error)) {
+    ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: %s: scan skipped", error.c_str());
+    return;
+  }
+  core::Pose2d laser_in_odom;
+  try {
+    laser_in_odom = ToPose2d(tf_buffer_.lookupTransform(options_.odom_frame, msg->header.frame_id,
+                                                        msg->header.stamp).transform);
+  } catch (const tf2::TransformException& e) {
+    ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: %s: scan skipped", e.what());
+    return;
+  }
+  const core::AddScanStatus status = mapper_->AddScan(scan, laser_in_odom);
+  if (status == core::AddScanStatus::kIntegratedAfterReset) {
+    ROS_WARN("mapper_node: time went back by more than %.1f s (a restarted bag?): started a new map",
+             mapper_options_.backward_time_reset_seconds);
+    map_published_ = false;
+    posterior_sequence_ = 0;
+    published_occupied_.clear();
+  } else if (!core::IsIntegrated(status) && status != core::AddScanStatus::kBelowUpdateThresholds) {
+    ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: scan not used: %s", core::ToString(status));
+  }
+  if (core::IsIntegrated(status)) {
+    map_to_odom_ = core::Compose(mapper_->BestPose(), core::Between(laser_in_odom, core::Pose2d{}));
+    const core::MapperStats stats = mapper_->Stats();
+    std_msgs::Float64 entropy;
+    entropy.data = stats.pose_entropy;
+    entropy_publisher_.publish(entropy);
+    const core::DenseGrid grid = mapper_->BestMap().ToDenseGrid();
+    PublishPosteriorIfChanged(grid, stats, msg->header.stamp);
+    if (!map_published_ || (msg->header.stamp - last_map_publish_).toSec() >= options_.map_update_interval_seconds) {
+      PublishMap(grid, msg->header.stamp);
+    }
+  }
+  PublishMapToOdom(msg->header.stamp);
+}
+
+void MapperRos::PublishMapToOdom(const ros::Time& scan_stamp) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = scan_stamp + ros::Duration(options_.transform_tolerance_seconds);
+  t.header.frame_id = options_.map_frame;
+  t.child_frame_id = options_.odom_frame;
+  t.transform = ToTransform(map_to_odom_);
+  tf_broadcaster_.sendTransform(t);
+}
+
+void MapperRos::PublishMap(const core::DenseGrid& grid, const ros::Time& stamp) {
+  const nav_msgs::OccupancyGrid map = ToOccupancyGrid(grid, options_.map_frame, stamp);
+  map_publisher_.publish(map);
+  map_metadata_publisher_.publish(map.info);
+  last_map_publish_ = stamp;
+  map_published_ = true;
+}
+
+void MapperRos::PublishPosteriorIfChanged(const core::DenseGrid& grid, const core::MapperStats& stats,
+                                          const ros::Time& stamp) {
+  std::vector<int64_t> occupied = OccupiedKeys(grid);
+  std::vector<int64_t> changed;
+  std::set_symmetric_difference(occupied.begin(), occupied.end(), published_occupied_.begin(),
+                                published_occupied_.end(), std::back_inserter(changed));
+  const double changed_fraction =
+      static_cast<double>(changed.size()) / static_cast<double>(std::max<size_t>(published_occupied_.size(), 1));
+  const bool first = posterior_sequence_ == 0;
+  if (!first && std::abs(stats.map_confidence - published_confidence_) <= options_.posterior_update_threshold &&
+      changed_fraction <= options_.occupied_change_threshold) {
+    return;
+  }
+  MapPosterior posterior = ToMapPosterior(grid, stats.map_confidence, options_.map_frame, stamp);
+  posterior.sequence = ++posterior_sequence_;
+  posterior.pose_entropy = stats.pose_entropy;
+  posterior.effective_sample_size = stats.effective_sample_size;
+  posterior_publisher_.publish(posterior);
+  published_confidence_ = stats.map_confidence;
+  published_occupied_ = std::move(occupied);
+}
+
+bool MapperRos::OnDynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& response) {
+  if (!map_published_) {
+    ROS_WARN("mapper_node: dynamic_map requested before the first map");
+    return false;
+  }
+  response.map = ToOccupancyGrid(mapper_->BestMap().ToDenseGrid(), options_.map_frame, last_map_publish_);
+  return true;
+}
+
+bool MapperRos::OnReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  mapper_->Reset();
+  map_to_odom_ = core::Pose2d{};
+  map_published_ = false;
+  posterior_sequence_ = 0;
+  published_occupied_.clear();
+  response.success = true;
+  response.message = "map and particles dropped; the next scan starts a new map";
+  ROS_INFO("mapper_node: reset");
+  return true;
+}
+
+}  // namespace rl_slam::ros_glue

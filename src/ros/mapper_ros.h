@@ -1,0 +1,72 @@
+#ifndef RL_SLAM_ROS_MAPPER_ROS_H_
+#define RL_SLAM_ROS_MAPPER_ROS_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <message_filters/subscriber.h>
+#include <nav_msgs/GetMap.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/message_filter.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "param_loading.h"
+#include "rl_slam/core/rbpf_mapper.h"
+
+namespace rl_slam::ros_glue {
+
+// mapper_node's ROS side: tf and message conversion around core::RbpfMapper. All callbacks run on one
+// spinner thread; the core parallelises inside AddScan.
+class MapperRos {
+ public:
+  // Throws std::invalid_argument naming a bad parameter.
+  MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh);
+
+ private:
+  void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& msg,
+                              tf2_ros::filter_failure_reasons::FilterFailureReason reason);
+  bool OnDynamicMap(nav_msgs::GetMap::Request& request, nav_msgs::GetMap::Response& response);
+  bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+
+  void PublishMapToOdom(const ros::Time& scan_stamp);
+  void PublishMap(const core::DenseGrid& grid, const ros::Time& stamp);
+  void PublishPosteriorIfChanged(const core::DenseGrid& grid, const core::MapperStats& stats,
+                                 const ros::Time& stamp);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle private_nh_;
+  core::MapperOptions mapper_options_;
+  NodeOptions options_;
+  std::unique_ptr<core::RbpfMapper> mapper_;
+
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  message_filters::Subscriber<sensor_msgs::LaserScan> scan_subscriber_;
+  std::unique_ptr<tf2_ros::MessageFilter<sensor_msgs::LaserScan>> scan_filter_;
+
+  ros::Publisher map_publisher_;
+  ros::Publisher map_metadata_publisher_;
+  ros::Publisher entropy_publisher_;
+  ros::Publisher posterior_publisher_;
+  ros::ServiceServer dynamic_map_service_;
+  ros::ServiceServer reset_service_;
+
+  core::Pose2d map_to_odom_;  // identity until the first integrated scan
+  int64_t scans_received_ = 0;
+  ros::Time last_map_publish_;
+  bool map_published_ = false;
+  uint32_t posterior_sequence_ = 0;
+  double published_confidence_ = 0.0;
+  std::vector<int64_t> published_occupied_;  // sorted cell keys of the last ~map_posterior
+};
+
+}  // namespace rl_slam::ros_glue
+
+#endif  // RL_SLAM_ROS_MAPPER_ROS_H_

@@ -1,0 +1,95 @@
+#include "param_loading.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <ros/console.h>
+
+namespace rl_slam::ros_glue {
+namespace {
+
+template <typename T>
+void Read(const ros::NodeHandle& nh, const std::string& name, T* value) {
+  if (!nh.hasParam(name)) return;
+  T read{};
+  if (!nh.getParam(name, read)) {
+    throw std::invalid_argument("~" + name + " has the wrong type");
+  }
+  *value = read;
+}
+
+void ReadDouble(const ros::NodeHandle& nh, const std::string& name, double* value) {
+  if (!nh.hasParam(name)) return;
+  double read = 0.0;
+  int as_int = 0;
+  if (nh.getParam(name, read)) {
+    *value = read;
+  } else if (nh.getParam(name, as_int)) {
+    *value = as_int;
+  } else {
+    throw std::invalid_argument("~" + name + " must be a number");
+  }
+  if (!std::isfinite(*value)) throw std::invalid_argument("~" + name + " must be finite");
+}
+
+}  // namespace
+
+void LoadOptions(const ros::NodeHandle& nh, core::MapperOptions* mapper, NodeOptions* node) {
+  core::MapperOptions& o = *mapper;
+  Read(nh, "particles", &o.num_particles);
+  int seed = static_cast<int>(o.seed);
+  Read(nh, "seed", &seed);
+  if (seed < 0) throw std::invalid_argument("~seed must be >= 0");
+  o.seed = static_cast<uint64_t>(seed);
+  Read(nh, "num_threads", &o.num_threads);
+  ReadDouble(nh, "delta", &o.grid.resolution_meters);
+  ReadDouble(nh, "occ_thresh", &o.grid.occupied_probability);
+  ReadDouble(nh, "minRange", &o.min_range_meters);
+  ReadDouble(nh, "maxRange", &o.max_range_meters);
+  ReadDouble(nh, "maxUrange", &o.max_usable_range_meters);
+  ReadDouble(nh, "sigma", &o.matcher.score_sigma);
+  Read(nh, "kernelSize", &o.matcher.kernel_size);
+  ReadDouble(nh, "lstep", &o.matcher.linear_step_meters);
+  ReadDouble(nh, "astep", &o.matcher.angular_step_radians);
+  Read(nh, "iterations", &o.matcher.iterations);
+  ReadDouble(nh, "lsigma", &o.matcher.likelihood_sigma);
+  ReadDouble(nh, "ogain", &o.observation_gain);
+  Read(nh, "lskip", &o.matcher.beam_skip);
+  ReadDouble(nh, "minimumScore", &o.matcher.minimum_score);
+  ReadDouble(nh, "srr", &o.motion.srr);
+  ReadDouble(nh, "srt", &o.motion.srt);
+  ReadDouble(nh, "str", &o.motion.str);
+  ReadDouble(nh, "stt", &o.motion.stt);
+  ReadDouble(nh, "linearUpdate", &o.linear_update_meters);
+  ReadDouble(nh, "angularUpdate", &o.angular_update_radians);
+  ReadDouble(nh, "temporalUpdate", &o.temporal_update_seconds);
+  ReadDouble(nh, "resampleThreshold", &o.resample_threshold);
+  ReadDouble(nh, "backward_time_reset", &o.backward_time_reset_seconds);
+
+  Read(nh, "base_frame", &node->base_frame);
+  Read(nh, "odom_frame", &node->odom_frame);
+  Read(nh, "map_frame", &node->map_frame);
+  ReadDouble(nh, "map_update_interval", &node->map_update_interval_seconds);
+  ReadDouble(nh, "transform_tolerance", &node->transform_tolerance_seconds);
+  Read(nh, "throttle_scans", &node->throttle_scans);
+  ReadDouble(nh, "posterior_update_threshold", &node->posterior_update_threshold);
+  ReadDouble(nh, "occupied_change_threshold", &node->occupied_change_threshold);
+  if (node->throttle_scans < 1) throw std::invalid_argument("~throttle_scans must be >= 1");
+  if (node->map_update_interval_seconds < 0.0) throw std::invalid_argument("~map_update_interval must be >= 0");
+  if (node->posterior_update_threshold < 0.0 || node->occupied_change_threshold < 0.0) {
+    throw std::invalid_argument("~posterior_update_threshold and ~occupied_change_threshold must be >= 0");
+  }
+
+  // gmapping parameters with no counterpart here: the map grows as needed (no fixed extent), the likelihood
+  // is evaluated at the matched pose only (no sampling around it), map -> odom goes out with every scan.
+  for (const char* unused : {"xmin", "ymin", "xmax", "ymax", "llsamplerange", "llsamplestep", "lasamplerange",
+                             "lasamplestep", "transform_publish_period", "tf_delay"}) {
+    if (nh.hasParam(unused)) {
+      ROS_INFO("mapper_node: ~%s is accepted for gmapping compatibility and not used (see README)", unused);
+    }
+  }
+  o.Validate();
+}
+
+}  // namespace rl_slam::ros_glue

@@ -12,11 +12,13 @@ find_package(catkin REQUIRED COMPONENTS
   message_filters
   message_generation
   nav_msgs
+  rosbag
   roscpp
   sensor_msgs
   std_msgs
   std_srvs
   tf2
+  tf2_msgs
   tf2_ros
   visualization_msgs
 )
@@ -35,7 +37,7 @@ catkin_package(
 # with its offline tools, then the ROS glue and the node.
 include(cmake/rl_slam_core.cmake)
 
-add_library(rl_slam_ros src/ros/mapper_ros.cc src/ros/msg_conversion.cc src/ros/param_loading.cc)
+add_library(rl_slam_ros src/ros/bag_log.cc src/ros/mapper_ros.cc src/ros/msg_conversion.cc src/ros/param_loading.cc)
 target_include_directories(rl_slam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_include_directories(rl_slam_ros PUBLIC src/ros)
 target_link_libraries(rl_slam_ros PUBLIC rl_slam_core ${catkin_LIBRARIES})
@@ -67,8 +69,8 @@ if(CATKIN_ENABLE_TESTING)
     test/core/real_data_test.cc test/core/relation_error_test.cc test/core/scan_matcher_test.cc)
   target_link_libraries(rl_slam_core_test rl_slam_core GTest::gtest_main)
   # Message conversion: ROS headers, no roscore.
-  catkin_add_gtest(msg_conversion_test test/ros/msg_conversion_test.cc)
-  target_link_libraries(msg_conversion_test rl_slam_ros GTest::gtest_main)
+  catkin_add_gtest(ros_glue_test test/ros/bag_log_test.cc test/ros/msg_conversion_test.cc)
+  target_link_libraries(ros_glue_test rl_slam_ros GTest::gtest_main)
   # The bridge node on a real master: topics, frames, lockstep /clock, reset_episode.
   add_rostest(test/ros/sim_bridge.test)
   # The mapper behind the bridge: map, map -> odom, posterior, dynamic_map, ~reset.

@@ -38,3 +38,11 @@ def test_readme_opens_with_the_two_commands_ci_runs():
     assert "bash tools/test.sh" in ci
     first_commands = re.findall(r"```(?:bash|sh)\n(.*?)```", README, re.S)[0]
     assert "bash tools/run.sh" in first_commands and "bash tools/test.sh" in first_commands
+
+
+def test_every_mapper_parameter_is_documented():
+    source = (REPO / "src/ros/param_loading.cc").read_text()
+    names = re.findall(r'Read(?:Double)?\(nh, "(\w+)"', source)
+    assert len(names) > 25
+    missing = [n for n in names if f"`~{n}`" not in README]
+    assert not missing, f"undocumented mapper parameters: {missing}"

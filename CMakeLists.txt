@@ -8,6 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
+  dynamic_reconfigure
   geometry_msgs
   message_filters
   message_generation
@@ -28,9 +29,10 @@ catkin_python_setup()
 add_message_files(FILES EpisodeStatus.msg MapPosterior.msg)
 add_service_files(FILES LoadWorld.srv ResetEpisode.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+generate_dynamic_reconfigure_options(cfg/Mapper.cfg)
 
 catkin_package(
-  CATKIN_DEPENDS geometry_msgs message_runtime nav_msgs sensor_msgs std_msgs visualization_msgs
+  CATKIN_DEPENDS dynamic_reconfigure geometry_msgs message_runtime nav_msgs sensor_msgs std_msgs visualization_msgs
 )
 
 # The mapper: a ROS-free core (Eigen only; no catkin include paths reach it, so #include <ros/ros.h> fails there)
@@ -41,7 +43,11 @@ add_library(rl_slam_ros src/ros/bag_log.cc src/ros/mapper_ros.cc src/ros/msg_con
 target_include_directories(rl_slam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_include_directories(rl_slam_ros PUBLIC src/ros)
 target_link_libraries(rl_slam_ros PUBLIC rl_slam_core ${catkin_LIBRARIES})
-add_dependencies(rl_slam_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(rl_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+
+# rbpf_offline also reads rosbags when the ROS-side bag reader is linked in.
+target_link_libraries(rbpf_offline PRIVATE rl_slam_ros)
+target_compile_definitions(rbpf_offline PRIVATE RL_SLAM_WITH_ROSBAG)
 
 add_executable(mapper_node src/mapper_node.cc)
 target_link_libraries(mapper_node PRIVATE rl_slam_ros)
@@ -66,8 +72,9 @@ if(CATKIN_ENABLE_TESTING)
   # The mapper core: no ROS, no roscore.
   catkin_add_gtest(rl_slam_core_test
     test/core/grid_map_test.cc test/core/motion_model_test.cc test/core/rbpf_mapper_test.cc
-    test/core/real_data_test.cc test/core/relation_error_test.cc test/core/scan_matcher_test.cc)
-  target_link_libraries(rl_slam_core_test rl_slam_core GTest::gtest_main)
+    test/core/real_data_test.cc test/core/relation_error_test.cc test/core/scan_matcher_test.cc
+    test/core/test_main.cc)
+  target_link_libraries(rl_slam_core_test rl_slam_core)
   # Message conversion: ROS headers, no roscore.
   catkin_add_gtest(ros_glue_test test/ros/bag_log_test.cc test/ros/msg_conversion_test.cc)
   target_link_libraries(ros_glue_test rl_slam_ros GTest::gtest_main)

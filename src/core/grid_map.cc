@@ -1,6 +1,7 @@
 #include "rl_slam/core/grid_map.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 
@@ -9,6 +10,11 @@ namespace {
 
 constexpr int kCellsPerBlockBits = GridMap::kTileBits + GridMap::kBlockBits;
 constexpr int kMeanWindow = 32;  // hits averaged before the mean starts to forget
+
+// Another map in another thread may just have copied this storage and
+// dropped its reference; use_count() is a relaxed load, so this fence orders
+// that thread's reads of the old contents before our writes.
+void AcquireSoleOwnership() { std::atomic_thread_fence(std::memory_order_acquire); }
 
 int8_t ClampToInt8(double value) {
   return static_cast<int8_t>(std::clamp(std::lround(value), -128L, 127L));
@@ -23,24 +29,6 @@ GridMap::GridMap(const GridOptions& options)
       hit_log_odds_(static_cast<float>(ProbabilityToLogOdds(options.hit_probability))),
       miss_log_odds_(static_cast<float>(ProbabilityToLogOdds(options.miss_probability))) {
   options.Validate();
-}
-
-// Arithmetic right shifts below are floor divisions for negative indices too
-// (guaranteed by g++/clang, and by the standard from C++20).
-const GridMap::Tile* GridMap::FindTile(int tile_x, int tile_y) const {
-  const int bx = (tile_x >> kBlockBits) - block_min_x_;
-  const int by = (tile_y >> kBlockBits) - block_min_y_;
-  if (bx < 0 || by < 0 || bx >= block_cols_ || by >= block_rows_) return nullptr;
-  const Block* block = blocks_[by * block_cols_ + bx].get();
-  if (block == nullptr) return nullptr;
-  const int local = ((tile_y & (kBlockTiles - 1)) << kBlockBits) | (tile_x & (kBlockTiles - 1));
-  return block->tiles[local].get();
-}
-
-const GridCell* GridMap::FindCell(int ix, int iy) const {
-  const Tile* tile = FindTile(ix >> kTileBits, iy >> kTileBits);
-  if (tile == nullptr) return nullptr;
-  return &tile->cells[((iy & (kTileSize - 1)) << kTileBits) | (ix & (kTileSize - 1))];
 }
 
 void GridMap::EnsureBlockCapacity(int block_x, int block_y) {
@@ -85,6 +73,8 @@ GridMap::Tile* GridMap::MutableTile(int tile_x, int tile_y) {
     block = std::make_shared<Block>();
   } else if (block.use_count() > 1) {
     block = std::make_shared<Block>(*block);
+  } else {
+    AcquireSoleOwnership();
   }
   const int local = ((tile_y & (kBlockTiles - 1)) << kBlockBits) | (tile_x & (kBlockTiles - 1));
   std::shared_ptr<Tile>& tile = block->tiles[local];
@@ -92,6 +82,8 @@ GridMap::Tile* GridMap::MutableTile(int tile_x, int tile_y) {
     tile = std::make_shared<Tile>();
   } else if (tile.use_count() > 1) {
     tile = std::make_shared<Tile>(*tile);
+  } else {
+    AcquireSoleOwnership();
   }
   return tile.get();
 }

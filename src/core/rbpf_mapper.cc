@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <thread>
 
 #include <Eigen/Dense>
@@ -49,7 +50,7 @@ const char* ToString(AddScanStatus status) {
     case AddScanStatus::kRejectedBeamCountChanged:
       return "rejected: beam count differs from the first scan";
     case AddScanStatus::kRejectedInvalidInput:
-      return "rejected: non-finite odometry, timestamp or beam angles";
+      return "rejected: non-finite or out-of-range (> 10 km) odometry, timestamp or beam angles";
   }
   return "unknown status";
 }
@@ -76,6 +77,27 @@ RbpfMapper::RbpfMapper(const MapperOptions& options)
       executor_(std::make_unique<ParallelExecutor>(ResolveThreadCount(options.num_threads))) {}
 
 RbpfMapper::~RbpfMapper() = default;
+
+void RbpfMapper::UpdateTunableOptions(const MapperOptions& options) {
+  options.Validate();
+  const MapperOptions& o = options_;
+  const GridOptions& g = options.grid;
+  const bool restart_only_changed =
+      options.num_particles != o.num_particles || options.seed != o.seed || options.num_threads != o.num_threads ||
+      options.min_range_meters != o.min_range_meters || options.max_range_meters != o.max_range_meters ||
+      options.max_usable_range_meters != o.max_usable_range_meters ||
+      g.resolution_meters != o.grid.resolution_meters || g.hit_probability != o.grid.hit_probability ||
+      g.miss_probability != o.grid.miss_probability || g.min_log_odds != o.grid.min_log_odds ||
+      g.max_log_odds != o.grid.max_log_odds || g.occupied_probability != o.grid.occupied_probability;
+  if (restart_only_changed) {
+    throw std::invalid_argument(
+        "particles, seed, threads, grid and range options need a new mapper; only update thresholds, resampling, "
+        "motion noise and scan matcher options change while mapping");
+  }
+  options_ = options;
+  motion_model_ = MotionModel(options_.motion);
+  scan_matcher_ = ScanMatcher(options_.matcher);
+}
 
 void RbpfMapper::Reset() {
   previous_segment_trajectory_ = BestTrajectory();
@@ -179,7 +201,11 @@ void RbpfMapper::ResampleIfNeeded(const std::vector<double>& weights) {
 AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose) {
   ++num_scans_received_;
   if (scan.ranges_meters.empty()) return AddScanStatus::kRejectedEmptyScan;
-  if (!odom_pose.IsFinite() || !std::isfinite(scan.timestamp_seconds) ||
+  // Coordinates beyond kMaxOdometryMeters are treated as corrupt: cell
+  // indices must fit an int and the dense block index must stay small.
+  constexpr double kMaxOdometryMeters = 1e4;
+  if (!odom_pose.IsFinite() || std::abs(odom_pose.x) > kMaxOdometryMeters ||
+      std::abs(odom_pose.y) > kMaxOdometryMeters || !std::isfinite(scan.timestamp_seconds) ||
       !std::isfinite(scan.angle_min_radians) || !std::isfinite(scan.angle_increment_radians)) {
     return AddScanStatus::kRejectedInvalidInput;
   }

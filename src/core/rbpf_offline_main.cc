@@ -1,9 +1,10 @@
-// rbpf_offline: runs the RBPF mapper on a CARMEN log, without ROS.
+// rbpf_offline: runs the RBPF mapper on a CARMEN log or (in the catkin build) a rosbag, without a ROS master.
 // Writes DIR/trajectory.txt, DIR/trajectory_online.txt, DIR/map.pgm, DIR/map.yaml.
 
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,10 @@
 #include "rl_slam/core/carmen_log.h"
 #include "rl_slam/core/map_io.h"
 #include "rl_slam/core/rbpf_mapper.h"
+#ifdef RL_SLAM_WITH_ROSBAG
+#include "bag_log.h"  // the catkin build links the ROS-side bag reader in
+#endif
+#include "rl_slam/core/trajectory_fill.h"
 
 namespace {
 
@@ -29,18 +34,22 @@ using rl_slam::core::Pose2d;
 
 constexpr char kUsage[] =
     "usage: rbpf_offline LOG --out DIR [--particles N] [--seed S] [--threads T] [--quiet]\n"
+    "       [--scan_topic /scan] [--odom_frame odom]       (LOG.bag: a rosbag)\n"
     "       [--delta M] [--maxRange M] [--maxUrange M] [--sigma V] [--kernelSize K]\n"
     "       [--lstep M] [--astep RAD] [--iterations K] [--lsigma V] [--ogain V] [--lskip K]\n"
     "       [--minimumScore V] [--srr V] [--srt V] [--str V] [--stt V] [--linearUpdate M]\n"
     "       [--angularUpdate RAD] [--temporalUpdate S] [--resampleThreshold V]\n"
     "       [--occ_thresh P]\n"
     "Reads FLASER / ROBOTLASER1 lines of a CARMEN log (each carries its odometry; ODOM\n"
-    "lines are counted only). maxRange defaults to the log's longest reading - 0.01 m\n"
+    "lines are counted only), or the sensor_msgs/LaserScan of a .bag with the laser's pose\n"
+    "in odom_frame from the bag's /tf and /tf_static. maxRange defaults to the log's longest reading - 0.01 m\n"
     "(that reading means 'no return'), maxUrange to maxRange.";
 
 struct CommandLine {
   std::string log_path;
   std::string out_dir;
+  std::string scan_topic = "/scan";
+  std::string odom_frame = "odom";
   bool quiet = false;
   bool max_range_given = false;
   bool max_usable_range_given = false;
@@ -81,6 +90,8 @@ CommandLine ParseCommandLine(int argc, char** argv) {
   const std::map<std::string, std::function<void(const std::string&, const std::string&)>>
       setters = {
           {"out", [&](const std::string&, const std::string& v) { cli.out_dir = v; }},
+          {"scan_topic", [&](const std::string&, const std::string& v) { cli.scan_topic = v; }},
+          {"odom_frame", [&](const std::string&, const std::string& v) { cli.odom_frame = v; }},
           {"particles", [&](auto& f, auto& v) { o.num_particles = ParseInteger(f, v); }},
           {"seed",
            [&](auto& f, auto& v) {
@@ -165,6 +176,12 @@ double DefaultMaxRange(const CarmenLog& log) {
   return declared > 0.0 ? declared - 0.01 : longest - 0.01;
 }
 
+double Mean(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double value : values) sum += value;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
 double Percentile(std::vector<double> values, double fraction) {
   if (values.empty()) return 0.0;
   std::sort(values.begin(), values.end());
@@ -183,40 +200,36 @@ void WriteTrajectory(const std::string& path, const std::vector<double>& timesta
   if (std::fclose(file) != 0) Fail(path + ": write failed");
 }
 
-// Scans not integrated get the pose of the last integrated scan before them
-// composed with the odometry since.
-std::vector<Pose2d> FillByOdometry(const std::vector<bool>& has_pose,
-                                   const std::vector<Pose2d>& anchored,
-                                   const std::vector<Pose2d>& odometry) {
-  std::vector<Pose2d> poses(odometry.size());
-  int anchor = -1;
-  for (size_t i = 0; i < odometry.size(); ++i) {
-    if (has_pose[i]) {
-      anchor = static_cast<int>(i);
-      poses[i] = anchored[i];
-    } else if (anchor < 0) {
-      poses[i] = odometry[i];  // before the first scan the map frame is odom
-    } else {
-      poses[i] = rl_slam::core::Compose(
-          anchored[anchor], rl_slam::core::Between(odometry[anchor], odometry[i]));
-    }
+CarmenLog ReadLog(const CommandLine& cli) {
+  const std::string& path = cli.log_path;
+  const bool is_bag = path.size() > 4 && path.compare(path.size() - 4, 4, ".bag") == 0;
+  if (!is_bag) return rl_slam::core::ReadCarmenLog(path);
+#ifdef RL_SLAM_WITH_ROSBAG
+  size_t skipped = 0;
+  CarmenLog log = rl_slam::ros_glue::ReadBagLog(path, cli.scan_topic, cli.odom_frame, &skipped);
+  if (skipped > 0 && !cli.quiet) {
+    std::cout << "rbpf_offline: " << skipped << " scans without a transform to " << cli.odom_frame
+              << " (or unusable) left out\n";
   }
-  return poses;
+  return log;
+#else
+  Fail(path + ": this build reads CARMEN logs only; the catkin build also reads bags");
+#endif
 }
 
 int Run(const CommandLine& cli_in) {
   CommandLine cli = cli_in;
   const auto load_start = std::chrono::steady_clock::now();
-  const CarmenLog log = rl_slam::core::ReadCarmenLog(cli.log_path);
+  const CarmenLog log = ReadLog(cli);
   if (log.laser_readings.empty()) Fail(cli.log_path + ": no FLASER/ROBOTLASER1 lines");
   if (!cli.max_range_given) cli.options.max_range_meters = DefaultMaxRange(log);
   if (!cli.max_usable_range_given) {
     cli.options.max_usable_range_meters = cli.options.max_range_meters;
   }
+  rl_slam::core::RbpfMapper mapper(cli.options);  // throws on invalid options
   if (mkdir(cli.out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     Fail(cli.out_dir + ": cannot create directory");
   }
-  rl_slam::core::RbpfMapper mapper(cli.options);  // throws on invalid options
   const auto& o = mapper.options();
   std::cout << "rbpf_offline: " << cli.log_path << ": " << log.laser_readings.size()
             << " laser lines, " << log.num_odometry_lines << " ODOM lines; particles "
@@ -270,9 +283,9 @@ int Run(const CommandLine& cli_in) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - run_start).count();
 
   WriteTrajectory(cli.out_dir + "/trajectory.txt", timestamps,
-                  FillByOdometry(integrated, final_poses, odometry));
+                  rl_slam::core::FillPosesByOdometry(integrated, final_poses, odometry));
   WriteTrajectory(cli.out_dir + "/trajectory_online.txt", timestamps,
-                  FillByOdometry(integrated, online, odometry));
+                  rl_slam::core::FillPosesByOdometry(integrated, online, odometry));
   rl_slam::core::WriteMapServerFiles(mapper.BestMap().ToDenseGrid(), cli.out_dir, "map");
 
   const auto stats = mapper.Stats();
@@ -282,12 +295,7 @@ int Run(const CommandLine& cli_in) {
   std::printf("integrated_scans %zu\n", scan_milliseconds.size());
   std::printf("ms_per_integrated_scan median %.2f p95 %.2f mean %.2f\n",
               Percentile(scan_milliseconds, 0.5), Percentile(scan_milliseconds, 0.95),
-              scan_milliseconds.empty() ? 0.0
-                                        : [&] {
-                                            double sum = 0.0;
-                                            for (double v : scan_milliseconds) sum += v;
-                                            return sum / scan_milliseconds.size();
-                                          }());
+              Mean(scan_milliseconds));
   std::printf("mapping_wall_seconds %.2f (log load %.2f s)\n", run_seconds,
               std::chrono::duration<double>(run_start - load_start).count());
   std::printf("final Neff %.2f, map_confidence %.4f, pose_entropy %.3f, resamplings %lld, "

@@ -45,13 +45,31 @@ double ScanMatcher::CorrespondenceDistanceSquared(const GridMap& map,
   const Eigen::Vector2i hit_cell = map.WorldToCell(end_point);
   const Eigen::Vector2i free_shift = map.WorldToCell(free_point) - hit_cell;
   const int k = options_.kernel_size;
+  constexpr int kMask = GridMap::kTileSize - 1;
+  const int local_x = hit_cell.x() & kMask, local_y = hit_cell.y() & kMask;
+  // Fast path: the whole window lies in one tile (most beams), so one
+  // lookup serves all its cells.
+  const bool window_in_one_tile =
+      local_x >= k && local_y >= k && local_x + k <= kMask && local_y + k <= kMask;
+  const GridCell* tile_cells = window_in_one_tile ? map.FindTileCells(hit_cell.x(), hit_cell.y())
+                                                  : nullptr;
+  if (window_in_one_tile && tile_cells == nullptr) return -1.0;  // unknown area
   double best = -1.0;
   for (int dy = -k; dy <= k; ++dy) {
     for (int dx = -k; dx <= k; ++dx) {
       const int ix = hit_cell.x() + dx, iy = hit_cell.y() + dy;
-      const GridCell* cell = map.FindCell(ix, iy);
+      const GridCell* cell =
+          tile_cells != nullptr
+              ? &tile_cells[((local_y + dy) << GridMap::kTileBits) + local_x + dx]
+              : map.FindCell(ix, iy);
       if (!CanMatch(cell)) continue;
-      if (CanMatch(map.FindCell(ix + free_shift.x(), iy + free_shift.y()))) continue;
+      const int free_x = local_x + dx + free_shift.x(), free_y = local_y + dy + free_shift.y();
+      const bool free_in_tile = tile_cells != nullptr && free_x >= 0 && free_y >= 0 &&
+                                free_x <= kMask && free_y <= kMask;
+      const GridCell* free_cell =
+          free_in_tile ? &tile_cells[(free_y << GridMap::kTileBits) + free_x]
+                       : map.FindCell(ix + free_shift.x(), iy + free_shift.y());
+      if (CanMatch(free_cell)) continue;
       const double distance_squared = (end_point - map.HitMean(*cell, ix, iy)).squaredNorm();
       if (best < 0.0 || distance_squared < best) best = distance_squared;
     }
@@ -99,27 +117,36 @@ MatchResult ScanMatcher::Optimize(const GridMap& map, const Pose2d& initial_pose
   double angular_step = options_.angular_step_radians;
   int refinements = 0;
   double previous_score = -1.0;
+  // Index of the move that produced the current pose; its opposite leads
+  // back to a pose known to score lower, so it is not evaluated again.
+  int last_move = -1;
   do {
     if (previous_score >= current_score) {
       ++refinements;
       linear_step *= 0.5;
       angular_step *= 0.5;
+      last_move = -1;
     }
     previous_score = current_score;
     Pose2d best_neighbour = current;
+    int best_move = -1;
+    // Opposite moves are paired: move ^ 1 undoes move.
     const Pose2d moves[6] = {{linear_step, 0, 0}, {-linear_step, 0, 0},
                              {0, linear_step, 0}, {0, -linear_step, 0},
                              {0, 0, angular_step}, {0, 0, -angular_step}};
-    for (const Pose2d& move : moves) {
-      const Pose2d candidate{current.x + move.x, current.y + move.y,
-                             NormalizeAngle(current.theta + move.theta)};
+    for (int m = 0; m < 6; ++m) {
+      if (last_move >= 0 && m == (last_move ^ 1)) continue;
+      const Pose2d candidate{current.x + moves[m].x, current.y + moves[m].y,
+                             NormalizeAngle(current.theta + moves[m].theta)};
       const double candidate_score = Score(map, candidate, points);
       if (candidate_score > current_score) {
         current_score = candidate_score;
         best_neighbour = candidate;
+        best_move = m;
       }
     }
     current = best_neighbour;
+    last_move = best_move;
   } while (current_score > previous_score || refinements < options_.iterations);
 
   MatchResult result;

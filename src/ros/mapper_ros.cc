@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -46,6 +47,10 @@ MapperRos::MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh)
   posterior_publisher_ = private_nh_.advertise<MapPosterior>(kPosteriorTopic, 1, /*latch=*/true);
   dynamic_map_service_ = nh_.advertiseService(kDynamicMapService, &MapperRos::OnDynamicMap, this);
   reset_service_ = private_nh_.advertiseService(kResetService, &MapperRos::OnReset, this);
+
+  reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<MapperConfig>>(private_nh_);
+  reconfigure_server_->setCallback(
+      [this](MapperConfig& config, uint32_t level) { OnReconfigure(config, level); });
 
   scan_subscriber_.subscribe(nh_, kScanTopic, 5);
   scan_filter_ = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::LaserScan>>(
@@ -145,6 +150,20 @@ void MapperRos::PublishPosteriorIfChanged(const core::DenseGrid& grid, const cor
   posterior_publisher_.publish(posterior);
   published_confidence_ = stats.map_confidence;
   published_occupied_ = std::move(occupied);
+}
+
+void MapperRos::OnReconfigure(MapperConfig& config, uint32_t) {
+  core::MapperOptions mapper_options = mapper_options_;
+  NodeOptions node_options = options_;
+  ApplyConfig(config, &mapper_options, &node_options);
+  try {
+    mapper_->UpdateTunableOptions(mapper_options);
+  } catch (const std::invalid_argument& e) {
+    ROS_WARN("mapper_node: reconfiguration refused, keeping the previous values: %s", e.what());
+    return;
+  }
+  mapper_options_ = mapper_options;
+  options_ = node_options;
 }
 
 bool MapperRos::OnDynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& response) {

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include <dynamic_reconfigure/server.h>
 #include <message_filters/subscriber.h>
 #include <nav_msgs/GetMap.h>
 #include <ros/ros.h>
@@ -33,6 +34,7 @@ class MapperRos {
                               tf2_ros::filter_failure_reasons::FilterFailureReason reason);
   bool OnDynamicMap(nav_msgs::GetMap::Request& request, nav_msgs::GetMap::Response& response);
   bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  void OnReconfigure(MapperConfig& config, uint32_t level);
 
   void PublishMapToOdom(const ros::Time& scan_stamp);
   void PublishMap(const core::DenseGrid& grid, const ros::Time& stamp);
@@ -57,6 +59,7 @@ class MapperRos {
   ros::Publisher posterior_publisher_;
   ros::ServiceServer dynamic_map_service_;
   ros::ServiceServer reset_service_;
+  std::unique_ptr<dynamic_reconfigure::Server<MapperConfig>> reconfigure_server_;
 
   core::Pose2d map_to_odom_;  // identity until the first integrated scan
   int64_t scans_received_ = 0;

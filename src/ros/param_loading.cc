@@ -92,4 +92,23 @@ void LoadOptions(const ros::NodeHandle& nh, core::MapperOptions* mapper, NodeOpt
   o.Validate();
 }
 
+void ApplyConfig(const MapperConfig& config, core::MapperOptions* mapper, NodeOptions* node) {
+  mapper->linear_update_meters = config.linearUpdate;
+  mapper->angular_update_radians = config.angularUpdate;
+  mapper->temporal_update_seconds = config.temporalUpdate;
+  mapper->resample_threshold = config.resampleThreshold;
+  mapper->motion.srr = config.srr;
+  mapper->motion.srt = config.srt;
+  mapper->motion.str = config.str;
+  mapper->motion.stt = config.stt;
+  mapper->matcher.score_sigma = config.sigma;
+  mapper->matcher.likelihood_sigma = config.lsigma;
+  mapper->matcher.minimum_score = config.minimumScore;
+  mapper->observation_gain = config.ogain;
+  node->throttle_scans = config.throttle_scans;
+  node->map_update_interval_seconds = config.map_update_interval;
+  node->posterior_update_threshold = config.posterior_update_threshold;
+  node->occupied_change_threshold = config.occupied_change_threshold;
+}
+
 }  // namespace rl_slam::ros_glue

@@ -5,6 +5,7 @@
 
 #include <ros/node_handle.h>
 
+#include "rl_slam/MapperConfig.h"
 #include "rl_slam/core/mapper_options.h"
 
 namespace rl_slam::ros_glue {
@@ -24,6 +25,10 @@ struct NodeOptions {
 // Reads slam_gmapping's parameters (same names, same meanings) from the private node handle into the core's
 // options, plus this node's own. Throws std::invalid_argument naming a bad parameter.
 void LoadOptions(const ros::NodeHandle& private_nh, core::MapperOptions* mapper, NodeOptions* node);
+
+// The live-tunable subset (cfg/Mapper.cfg) applied to options loaded by LoadOptions; the core never sees the
+// generated config type.
+void ApplyConfig(const MapperConfig& config, core::MapperOptions* mapper, NodeOptions* node);
 
 }  // namespace rl_slam::ros_glue
 

@@ -234,6 +234,32 @@ TEST(RbpfMapperTest, ProcessesOnlyAfterEnoughMotionOrTime) {
             AddScanStatus::kIntegrated);
 }
 
+TEST(RbpfMapperTest, TunableOptionsChangeWhileMappingOthersNeedANewMapper) {
+  MapperOptions options = TestOptions();
+  options.linear_update_meters = 0.5;
+  RbpfMapper mapper(options);
+  const auto room = testing::SyntheticRoom();
+  const Pose2d start{0.0, 0.0, 0.0};
+  ASSERT_EQ(mapper.AddScan(testing::SimulateScan(room, start, 0.0), start), AddScanStatus::kIntegrated);
+  options.linear_update_meters = 0.1;  // the threshold now lets a 0.2 m step through
+  options.motion.srr = 0.05;
+  mapper.UpdateTunableOptions(options);
+  const Pose2d small{0.2, 0.0, 0.0};
+  EXPECT_EQ(mapper.AddScan(testing::SimulateScan(room, small, 1.0), small), AddScanStatus::kIntegrated);
+  EXPECT_EQ(mapper.Stats().num_scans_integrated, 2);  // the map was kept
+
+  MapperOptions restart = options;
+  restart.num_particles += 1;
+  EXPECT_THROW(mapper.UpdateTunableOptions(restart), std::invalid_argument);
+  restart = options;
+  restart.grid.resolution_meters = 0.1;
+  EXPECT_THROW(mapper.UpdateTunableOptions(restart), std::invalid_argument);
+  MapperOptions invalid = options;
+  invalid.resample_threshold = -1.0;
+  EXPECT_THROW(mapper.UpdateTunableOptions(invalid), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(mapper.options().linear_update_meters, 0.1);
+}
+
 TEST(RbpfMapperTest, BadScansAreRejectedWithoutSideEffects) {
   RbpfMapper mapper(TestOptions());
   const auto room = testing::SyntheticRoom();
@@ -253,11 +279,13 @@ TEST(RbpfMapperTest, BadScansAreRejectedWithoutSideEffects) {
   EXPECT_EQ(mapper.AddScan(testing::SimulateScan(room, pose, 0.2),
                            {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}),
             AddScanStatus::kRejectedInvalidInput);
+  EXPECT_EQ(mapper.AddScan(testing::SimulateScan(room, pose, 0.2), {2e4, 0.0, 0.0}),
+            AddScanStatus::kRejectedInvalidInput);
   RangeScan bad_time = testing::SimulateScan(room, pose, 0.0);
   bad_time.timestamp_seconds = std::numeric_limits<double>::infinity();
   EXPECT_EQ(mapper.AddScan(bad_time, pose), AddScanStatus::kRejectedInvalidInput);
   EXPECT_EQ(mapper.Stats().num_scans_integrated, 1);
-  EXPECT_EQ(mapper.Stats().num_scans_received, 6);
+  EXPECT_EQ(mapper.Stats().num_scans_received, 7);
 }
 
 TEST(RbpfMapperTest, InvalidReadingsAreIgnoredPerBeam) {

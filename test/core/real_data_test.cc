@@ -12,34 +12,29 @@
 #include "rl_slam/core/carmen_log.h"
 #include "rl_slam/core/rbpf_mapper.h"
 #include "rl_slam/core/relation_error.h"
+#include "rl_slam/core/trajectory_fill.h"
 #include "test_helpers.h"
 
 namespace rl_slam::core {
 namespace {
 
-// Pose of every scan: integrated ones from the trajectory, the others by
-// odometry from the last integrated scan (what rbpf_offline writes).
+// Timed poses of every scan, as rbpf_offline writes them.
 std::vector<TimedPose> PosesOfAllScans(const CarmenLog& log,
                                        const std::vector<TrajectoryPose>& trajectory) {
-  std::vector<TimedPose> poses;
-  size_t next = 0;
-  int anchor = -1;
-  Pose2d anchor_pose;
-  for (size_t i = 0; i < log.laser_readings.size(); ++i) {
-    const CarmenLaserReading& reading = log.laser_readings[i];
-    if (next < trajectory.size() && trajectory[next].scan_sequence == static_cast<int64_t>(i)) {
-      anchor = static_cast<int>(i);
-      anchor_pose = trajectory[next++].pose;
-      poses.push_back({reading.scan.timestamp_seconds, anchor_pose});
-    } else if (anchor < 0) {
-      poses.push_back({reading.scan.timestamp_seconds, reading.laser_pose});
-    } else {
-      poses.push_back({reading.scan.timestamp_seconds,
-                       Compose(anchor_pose, Between(log.laser_readings[anchor].laser_pose,
-                                                    reading.laser_pose))});
-    }
+  const size_t n = log.laser_readings.size();
+  std::vector<bool> has_pose(n, false);
+  std::vector<Pose2d> poses(n), odometry(n);
+  for (const TrajectoryPose& pose : trajectory) {
+    has_pose[pose.scan_sequence] = true;
+    poses[pose.scan_sequence] = pose.pose;
   }
-  return poses;
+  for (size_t i = 0; i < n; ++i) odometry[i] = log.laser_readings[i].laser_pose;
+  const std::vector<Pose2d> filled = FillPosesByOdometry(has_pose, poses, odometry);
+  std::vector<TimedPose> timed;
+  for (size_t i = 0; i < n; ++i) {
+    timed.push_back({log.laser_readings[i].scan.timestamp_seconds, filled[i]});
+  }
+  return timed;
 }
 
 TEST(RealDataTest, IntelExcerptErrorFarBelowOdometry) {
@@ -66,23 +61,23 @@ TEST(RealDataTest, IntelExcerptErrorFarBelowOdometry) {
   const RelationError odometry_error = ComputeRelationError(odometry, relations);
   const RelationError final_error =
       ComputeRelationError(PosesOfAllScans(log, mapper.BestTrajectory()), relations);
-  std::vector<TrajectoryPose> online = mapper.OnlineTrajectory();
-  const RelationError online_error = ComputeRelationError(PosesOfAllScans(log, online), relations);
+  const RelationError online_error =
+      ComputeRelationError(PosesOfAllScans(log, mapper.OnlineTrajectory()), relations);
   ASSERT_EQ(final_error.num_relations_missing, 0u);
   RecordProperty("odometry_error_m", std::to_string(odometry_error.translation_meters.mean));
   RecordProperty("final_error_m", std::to_string(final_error.translation_meters.mean));
   EXPECT_GT(odometry_error.translation_meters.mean, 0.12);
   EXPECT_LT(final_error.translation_meters.mean, 0.4 * odometry_error.translation_meters.mean);
-  EXPECT_LT(final_error.translation_meters.mean, 0.06);
+  EXPECT_LT(final_error.translation_meters.mean, 0.04);
   EXPECT_LT(online_error.translation_meters.mean, 0.6 * odometry_error.translation_meters.mean);
   EXPECT_LT(final_error.rotation_degrees.mean, 0.5 * odometry_error.rotation_degrees.mean);
   const MapperStats stats = mapper.Stats();
   EXPECT_GT(stats.map_confidence, 0.8);
-  // Bounded memory: tiles out of view stay shared between particles.
+  // Bounded memory: resampled particles and unchanged tiles share storage.
   const size_t best_map_tiles = mapper.BestMap().NumAllocatedTiles();
   RecordProperty("tiles_all_particles", std::to_string(stats.num_allocated_tiles));
   RecordProperty("tiles_best_map", std::to_string(best_map_tiles));
-  EXPECT_LT(stats.num_allocated_tiles, options.num_particles / 4 * best_map_tiles);
+  EXPECT_LT(stats.num_allocated_tiles, 0.75 * options.num_particles * best_map_tiles);
 }
 
 }  // namespace

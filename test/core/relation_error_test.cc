@@ -10,6 +10,7 @@
 
 #include "rl_slam/core/carmen_log.h"
 #include "rl_slam/core/map_io.h"
+#include "rl_slam/core/trajectory_fill.h"
 
 namespace rl_slam::core {
 namespace {
@@ -37,6 +38,23 @@ TEST(RelationErrorTest, MatchesHandComputedValues) {
   EXPECT_NEAR(error.translation_squared.mean, (0.01 + 0.09) / 2, 1e-12);
   EXPECT_NEAR(error.rotation_degrees.mean, 0.05 * 180 / M_PI, 1e-9);
   EXPECT_NEAR(error.max_translation_meters, 0.3, 1e-12);
+}
+
+TEST(TrajectoryFillTest, ComposesOdometryFromTheLastAnchor) {
+  const std::vector<Pose2d> odometry = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, M_PI / 2}};
+  // Scan 1 was corrected to (1, 1) facing +y; scan 0 has no estimate.
+  const std::vector<Pose2d> poses = {{}, {1, 1, M_PI / 2}, {}, {}};
+  const std::vector<Pose2d> filled =
+      FillPosesByOdometry({false, true, false, false}, poses, odometry);
+  EXPECT_DOUBLE_EQ(filled[0].x, 0.0);  // before any anchor: odometry
+  EXPECT_DOUBLE_EQ(filled[1].y, 1.0);
+  // 1 m forward in the anchor's frame: +y in the map.
+  EXPECT_NEAR(filled[2].x, 1.0, 1e-12);
+  EXPECT_NEAR(filled[2].y, 2.0, 1e-12);
+  EXPECT_NEAR(filled[3].x, 0.0, 1e-12);
+  EXPECT_NEAR(filled[3].y, 2.0, 1e-12);
+  EXPECT_NEAR(NormalizeAngle(filled[3].theta - M_PI), 0.0, 1e-12);
+  EXPECT_THROW(FillPosesByOdometry({true}, poses, odometry), std::invalid_argument);
 }
 
 TEST(RelationErrorTest, ReadsFilesAndReportsBadLines) {

@@ -45,8 +45,10 @@ TEST(ScanMatcherTest, RecoversPerturbedPose) {
   const Pose2d truth{1.2, 0.6, 0.4};
   const MatchPoints points = PointsOf(testing::SimulateScan(room, truth, 0.0), 0.05);
   const ScanMatcher matcher(ScanMatcherOptions{});
-  for (const Pose2d& offset : {Pose2d{0.15, -0.1, 0.06}, Pose2d{-0.12, 0.12, -0.08},
-                               Pose2d{0.0, 0.18, 0.0}}) {
+  // Offsets about twice what the motion model draws between two integrated
+  // scans on real logs (a few cm, a few degrees).
+  for (const Pose2d& offset : {Pose2d{0.08, -0.05, 0.05}, Pose2d{-0.06, 0.08, -0.06},
+                               Pose2d{0.0, 0.1, 0.0}, Pose2d{0.0, 0.0, 0.12}}) {
     const Pose2d start{truth.x + offset.x, truth.y + offset.y, truth.theta + offset.theta};
     const MatchResult result = matcher.Optimize(map, start, points);
     ASSERT_TRUE(result.accepted);

@@ -68,11 +68,12 @@ class NavigationSim:
 
     def reset(self, seed: Optional[int] = None, start: Optional[Pose2D] = None,
               goal: Optional[Sequence[float]] = None) -> Episode:
-        """Starts a new episode. `seed` restarts the episode sequence; a given start or goal replaces the sampled
-        one and is checked: inside the room, clear of obstacles by the robot's size, goal reachable from start.
-        Raises EpisodeError (and keeps the current episode) if they cannot be used."""
+        """Starts a new episode. `seed` restarts the episode sequence and the sensor noise; a given start or goal
+        replaces the sampled one and is checked: inside the room, clear of obstacles by the robot's size, goal
+        reachable from start. Raises EpisodeError (and keeps the current episode) if they cannot be used."""
         if seed is not None:
             self.sampler.seed(seed)
+            self.simulator.reseed(seed)
         sampled_start, sampled_goal = self.sampler.sample()
         start = sampled_start if start is None else tuple(float(v) for v in start)
         goal_xy = sampled_goal if goal is None else (float(goal[0]), float(goal[1]))

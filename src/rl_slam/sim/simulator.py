@@ -70,6 +70,10 @@ class Simulator:
         """Simulated time (s) since construction."""
         return self.time_ns * 1e-9
 
+    def reseed(self, seed: int) -> None:
+        """Restarts the noise of every lidar and of the odometry (they share this generator)."""
+        self._rng.bit_generator.state = np.random.default_rng(seed).bit_generator.state
+
     def close(self) -> None:
         self._client.disconnect()
 

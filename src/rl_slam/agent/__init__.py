@@ -1,0 +1,1 @@
+"""ROS-free DDPG agent (torch): networks, exploration noise, replay buffer, updates, checkpoints."""

@@ -1,0 +1,183 @@
+"""DDPG (Lillicrap et al. 2016) with the paper's settings: one update per environment step."""
+
+from __future__ import annotations
+
+import copy
+import io
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Dict, Optional, Union
+
+import numpy as np
+import torch
+from torch import nn
+
+from .networks import Actor, Critic
+from .noise import OrnsteinUhlenbeckNoise
+from .params import DDPGParams
+from .replay_buffer import ReplayBuffer
+
+CHECKPOINT_FORMAT = 1
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint that cannot be used: missing, corrupt, or from an incompatible configuration."""
+
+
+def configure_torch() -> None:
+    """One thread (two on a busy 2-core machine were 30x slower) and denormals flushed (a 2x slowdown)."""
+    torch.set_num_threads(1)
+    torch.set_flush_denormal(True)
+
+
+def _adam(parameters, lr: float, weight_decay: float = 0.0) -> torch.optim.Adam:
+    try:
+        return torch.optim.Adam(parameters, lr=lr, weight_decay=weight_decay, fused=True)
+    except (RuntimeError, TypeError):  # older torch (Noetic robots) or no fused CPU kernel
+        return torch.optim.Adam(parameters, lr=lr, weight_decay=weight_decay)
+
+
+class DDPGAgent:
+    def __init__(self, state_dim: int, params: DDPGParams, seed: int = 0) -> None:
+        self.params = params
+        self.state_dim = state_dim
+        torch.manual_seed(seed)
+        self.rng = np.random.default_rng(seed)
+        self.actor = Actor(state_dim, params)
+        self.critic = Critic(state_dim, params)
+        self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
+        self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
+        self.actor_optimizer = _adam(self.actor.parameters(), params.actor_lr)
+        self.critic_optimizer = _adam(self.critic.parameters(), params.critic_lr, params.critic_weight_decay)
+        self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
+        self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
+        self.updates = 0
+
+    # --- acting ---------------------------------------------------------------------------------------------
+
+    def act(self, state: np.ndarray, explore: bool) -> np.ndarray:
+        """Normalised action ([0, 1], [-1, 1]); with explore, OU noise added and clipped to the limits."""
+        with torch.no_grad():
+            action = self.actor(torch.as_tensor(state, dtype=torch.float32).unsqueeze(0))[0].numpy()
+        if explore:
+            action = action + self.noise.sample()
+        return np.clip(action, [0.0, -1.0], [1.0, 1.0]).astype(np.float32)
+
+    def to_velocity(self, action: np.ndarray) -> np.ndarray:
+        """Normalised action -> (v m/s, w rad/s)."""
+        return np.asarray(action, dtype=np.float64) * [self.params.max_linear_speed, self.params.max_angular_speed]
+
+    # --- learning -------------------------------------------------------------------------------------------
+
+    def update(self, batch: Optional[Dict[str, np.ndarray]] = None) -> Dict[str, float]:
+        """One gradient step of critic and actor, then a soft target update."""
+        if batch is None:
+            batch = self.buffer.sample(self.params.batch_size)
+        states = torch.as_tensor(batch["states"])
+        critic_loss, q = self._critic_loss(batch)
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+
+        for p in self.critic.parameters():
+            p.requires_grad_(False)
+        actor_loss = -self.critic(states, self.actor(states)).mean()
+        self.actor_optimizer.zero_grad(set_to_none=True)
+        actor_loss.backward()
+        self.actor_optimizer.step()
+        for p in self.critic.parameters():
+            p.requires_grad_(True)
+
+        with torch.no_grad():
+            for online, target in ((self.actor, self.actor_target), (self.critic, self.critic_target)):
+                for p, tp in zip(online.parameters(), target.parameters()):
+                    tp.lerp_(p, self.params.tau)
+        self.updates += 1
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
+
+    def critic_loss(self, batch: Dict[str, np.ndarray]) -> float:
+        """The TD loss of the critic on a batch, without learning from it."""
+        with torch.no_grad():
+            return self._critic_loss(batch)[0].item()
+
+    def _critic_loss(self, batch: Dict[str, np.ndarray]):
+        rewards = torch.as_tensor(batch["rewards"])
+        next_states = torch.as_tensor(batch["next_states"])
+        not_terminal = 1.0 - torch.as_tensor(batch["terminals"])
+        with torch.no_grad():
+            target_q = rewards + self.params.gamma * not_terminal * self.critic_target(
+                next_states, self.actor_target(next_states))
+        q = self.critic(torch.as_tensor(batch["states"]), torch.as_tensor(batch["actions"]))
+        return nn.functional.mse_loss(q, target_q), q
+
+    # --- checkpoints ----------------------------------------------------------------------------------------
+
+    def state_dict(self, counters: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+        return {
+            "format": CHECKPOINT_FORMAT,
+            "state_dim": self.state_dim,
+            "params": {k: getattr(self.params, k) for k in self.params.__dataclass_fields__},
+            "actor": self.actor.state_dict(), "critic": self.critic.state_dict(),
+            "actor_target": self.actor_target.state_dict(), "critic_target": self.critic_target.state_dict(),
+            "actor_optimizer": self.actor_optimizer.state_dict(),
+            "critic_optimizer": self.critic_optimizer.state_dict(),
+            "buffer": {k: torch.from_numpy(np.asarray(v)) for k, v in self.buffer.state_dict().items()},
+            "noise": torch.from_numpy(self.noise.state),
+            "rng": self.rng.bit_generator.state,  # plain dict of str and int: allowed by weights_only
+            "torch_rng": torch.get_rng_state(),
+            "updates": self.updates,
+            "counters": dict(counters or {}),
+        }
+
+    def save(self, path: Union[str, Path], counters: Optional[Dict[str, Any]] = None) -> None:
+        """Writes a checkpoint atomically: a killed process leaves the previous file intact."""
+        save_atomically(self.state_dict(counters), Path(path))
+
+    def load(self, path: Union[str, Path]) -> Dict[str, Any]:
+        """Restores everything from a checkpoint; returns its counters. Never executes code from the file."""
+        state = load_checkpoint(path)
+        if state["state_dim"] != self.state_dim or state["params"].get("hidden_units") != self.params.hidden_units:
+            raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim, "
+                                  f"{state['params'].get('hidden_units')}-unit agent does not fit this one")
+        try:
+            for name in ("actor", "critic", "actor_target", "critic_target", "actor_optimizer", "critic_optimizer"):
+                getattr(self, name).load_state_dict(state[name])
+            self.buffer.load_state_dict({k: v.numpy() for k, v in state["buffer"].items()})
+            self.noise.state = state["noise"].numpy().copy()
+            self.rng.bit_generator.state = state["rng"]
+            torch.set_rng_state(state["torch_rng"])
+        except (KeyError, RuntimeError, ValueError) as exc:
+            raise CheckpointError(f"{path}: incompatible checkpoint: {exc}") from None
+        self.updates = int(state["updates"])
+        return dict(state["counters"])
+
+
+def save_atomically(obj: Any, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(descriptor, "wb") as stream:
+            torch.save(obj, stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def load_checkpoint(path: Union[str, Path]) -> Dict[str, Any]:
+    """torch.load with weights_only=True: tensors and plain containers only, no pickled code."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path}: no such checkpoint")
+    try:
+        data = path.read_bytes()
+        state = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises many types for a damaged file; all mean the same to the user
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise CheckpointError(f"{path}: not a readable checkpoint ({reason})") from None
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise CheckpointError(f"{path}: not an rl_slam checkpoint of format {CHECKPOINT_FORMAT}")
+    return state

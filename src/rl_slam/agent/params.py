@@ -1,0 +1,79 @@
+"""DDPG hyper-parameters: defaults are the paper's; config/ddpg.yaml documents and may override each one."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, Union
+
+import yaml
+
+
+@dataclass(frozen=True)
+class DDPGParams:
+    hidden_units: int = 512
+    """Width of each of the 3 hidden layers of actor and critic."""
+    hidden_layers: int = 3
+    max_linear_speed: float = 0.25
+    """Actor's sigmoid head scaled to [0, this] m/s."""
+    max_angular_speed: float = 1.0
+    """Actor's tanh head scaled to [-this, this] rad/s."""
+    actor_lr: float = 1e-4
+    critic_lr: float = 1e-3
+    critic_weight_decay: float = 1e-2
+    """L2 regularisation of the critic (Adam weight_decay)."""
+    gamma: float = 0.99
+    tau: float = 0.001
+    """Polyak factor of the target networks: target <- tau * online + (1 - tau) * target, every update."""
+    init_final_layer: float = 3e-3
+    """Output layers start uniform in [-this, this]; hidden layers in [-1/sqrt(fan_in), 1/sqrt(fan_in)]."""
+    ou_theta: float = 0.15
+    ou_sigma: float = 0.2
+    """Ornstein-Uhlenbeck exploration noise, added to the actor's normalised output ([0, 1] and [-1, 1])."""
+    replay_size: int = 100_000
+    batch_size: int = 64
+    learning_starts: int = 1000
+    """Environment steps taken with the (noisy) initial policy before the first update."""
+    updates_per_step: int = 1
+    max_episode_steps: int = 1000
+    """Training episodes time out after this many steps (evaluation: 300)."""
+
+    def __post_init__(self) -> None:
+        for name in ("actor_lr", "critic_lr", "tau", "gamma", "max_linear_speed", "max_angular_speed"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value}")
+        if not 0 < self.tau <= 1 or not 0 < self.gamma <= 1:
+            raise ValueError("tau and gamma must lie in (0, 1]")
+        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "max_episode_steps"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.batch_size > self.replay_size:
+            raise ValueError("batch_size cannot exceed replay_size")
+
+
+def load_params(path: Union[str, Path, None] = None, **overrides: Any) -> DDPGParams:
+    """DDPGParams from a YAML file (keys = field names; unknown keys are errors) and keyword overrides."""
+    values: Dict[str, Any] = {}
+    if path is not None:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: expected a mapping of DDPG parameters")
+        values.update(data)
+    values.update(overrides)
+    known = {f.name: f for f in dataclasses.fields(DDPGParams)}
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ValueError(f"unknown DDPG parameter '{unknown[0]}'")
+    defaults = DDPGParams()
+    typed = {}
+    for key, value in values.items():
+        kind = type(getattr(defaults, key))
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if not isinstance(value, kind) or isinstance(value, bool) != (kind is bool):
+            raise ValueError(f"DDPG parameter {key} must be {kind.__name__}, got {value!r}")
+        typed[key] = value
+    return dataclasses.replace(defaults, **typed)

@@ -1,0 +1,54 @@
+"""A ring buffer of transitions with separate terminal and truncation handling."""
+
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+
+
+class ReplayBuffer:
+    def __init__(self, capacity: int, state_dim: int, action_dim: int, rng: np.random.Generator) -> None:
+        self.capacity = capacity
+        self._rng = rng
+        self.states = np.zeros((capacity, state_dim), dtype=np.float32)
+        self.actions = np.zeros((capacity, action_dim), dtype=np.float32)
+        self.rewards = np.zeros(capacity, dtype=np.float32)
+        self.next_states = np.zeros((capacity, state_dim), dtype=np.float32)
+        # 1 only for true terminal states (collision, goal): a time-out is a truncation and bootstraps.
+        self.terminals = np.zeros(capacity, dtype=np.float32)
+        self.size = 0
+        self.position = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, state, action, reward: float, next_state, terminal: bool) -> None:
+        i = self.position
+        self.states[i], self.actions[i], self.rewards[i] = state, action, reward
+        self.next_states[i], self.terminals[i] = next_state, float(terminal)
+        self.position = (i + 1) % self.capacity
+        self.size = min(self.size + 1, self.capacity)
+
+    def sample(self, batch_size: int) -> Dict[str, np.ndarray]:
+        if self.size == 0:
+            raise ValueError("cannot sample an empty replay buffer")
+        index = self._rng.integers(0, self.size, size=batch_size)
+        return {"states": self.states[index], "actions": self.actions[index], "rewards": self.rewards[index],
+                "next_states": self.next_states[index], "terminals": self.terminals[index]}
+
+    def state_dict(self) -> Dict[str, np.ndarray]:
+        n = self.size
+        return {"states": self.states[:n].copy(), "actions": self.actions[:n].copy(), "rewards": self.rewards[:n].copy(),
+                "next_states": self.next_states[:n].copy(), "terminals": self.terminals[:n].copy(),
+                "position": np.int64(self.position)}
+
+    def load_state_dict(self, state: Dict[str, np.ndarray]) -> None:
+        n = len(state["rewards"])
+        if n > self.capacity or state["states"].shape[1:] != self.states.shape[1:]:
+            raise ValueError(f"replay buffer of {n} transitions of shape {state['states'].shape[1:]} does not fit "
+                             f"capacity {self.capacity} and shape {self.states.shape[1:]}")
+        for key in ("states", "actions", "rewards", "next_states", "terminals"):
+            getattr(self, key)[:n] = state[key][:n]
+        self.size = n
+        self.position = int(state["position"]) % self.capacity

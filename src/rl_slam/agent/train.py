@@ -1,0 +1,127 @@
+"""The training loop (CleanRL style), for any environment with NavEnv's spaces: ROS-free or through ROS."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any, Callable, Deque, Dict, Optional
+
+import numpy as np
+
+from .ddpg import DDPGAgent
+
+EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
+                   "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s", "steps_per_s"]
+OUTCOME_NAMES = {0: "running", 1: "reached", 2: "collided", 3: "timed_out"}
+
+
+def episode_seed(seed: int, episode: int) -> int:
+    """Every episode reseeds the environment, so episode i is the same whatever happened before (and on resume)."""
+    return (seed * 1_000_003 + episode) % (2**32)
+
+
+def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, resume: bool = False,
+          checkpoint_every: int = 100, log: Callable[[str], None] = print,
+          log_every: int = 10) -> Dict[str, Any]:
+    """Trains for `episodes` episodes (counting those of a resumed run); writes output_dir/episodes.csv,
+    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end). Returns the counters."""
+    output_dir.mkdir(parents=True, exist_ok=True)
+    checkpoint = output_dir / "checkpoint.pt"
+    counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed}
+    if resume and checkpoint.exists():
+        counters.update(agent.load(checkpoint))
+        log(f"resumed from {checkpoint}: episode {counters['episodes']}, {counters['env_steps']} steps")
+    csv_path = output_dir / "episodes.csv"
+    rows = _read_rows(csv_path)[: counters["episodes"]] if resume else []
+    with csv_path.open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, EPISODE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    codes = {name: code for code, name in OUTCOME_NAMES.items()}
+    outcomes: Deque[int] = deque((codes[r["outcome"]] for r in rows), maxlen=100)
+    params = agent.params
+    started = time.monotonic() - counters["wall_time_s"]
+    window_start, window_steps = time.monotonic(), 0
+    losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
+    while counters["episodes"] < episodes:
+        episode = counters["episodes"]
+        state, _ = env.reset(seed=episode_seed(seed, episode))
+        agent.noise.reset()
+        episode_return, steps, info = 0.0, 0, {}
+        done = False
+        while not done:
+            action = agent.act(state, explore=True)
+            next_state, reward, terminated, truncated, info = env.step(action)
+            agent.buffer.add(state, action, reward, next_state, terminated)
+            state = next_state
+            episode_return += reward
+            steps += 1
+            counters["env_steps"] += 1
+            window_steps += 1
+            if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
+                for _ in range(params.updates_per_step):
+                    losses = agent.update()
+            done = terminated or truncated
+        outcome = int(info["outcome"])
+        outcomes.append(outcome)
+        counters["episodes"] += 1
+        counters["wall_time_s"] = time.monotonic() - started
+        now = time.monotonic()
+        steps_per_s = window_steps / max(now - window_start, 1e-9)
+        row = {"episode": episode, "env_steps": counters["env_steps"], "steps": steps,
+               "outcome": OUTCOME_NAMES[outcome], "return": round(episode_return, 4),
+               "success_rate_100": round(outcomes.count(1) / len(outcomes), 4),
+               "collision_rate_100": round(outcomes.count(2) / len(outcomes), 4),
+               **{k: round(v, 6) for k, v in losses.items()},
+               "map_confidence": round(float(info.get("map_confidence", math.nan)), 4),
+               "wall_time_s": round(counters["wall_time_s"], 2), "steps_per_s": round(steps_per_s, 1)}
+        with csv_path.open("a", newline="") as stream:
+            csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
+        if counters["episodes"] % log_every == 0 or counters["episodes"] == episodes:
+            log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
+                f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
+                f"{steps_per_s:.0f} steps/s | P {row['map_confidence']:.2f}")
+            window_start, window_steps = now, 0
+        if counters["episodes"] % checkpoint_every == 0 or counters["episodes"] == episodes:
+            agent.save(checkpoint, counters)
+    return counters
+
+
+def _read_rows(path: Path):
+    if not path.exists():
+        return []
+    with path.open() as stream:
+        return list(csv.DictReader(stream))
+
+
+def evaluate(env, agent: DDPGAgent, episodes: int, seed: int, max_steps: Optional[int] = None) -> Dict[str, Any]:
+    """The deterministic policy (no noise) on `episodes` seeded episodes: success ratio, actions mean and std."""
+    outcomes, actions_taken, linear, angular = [], [], [], []
+    for episode in range(episodes):
+        state, _ = env.reset(seed=episode_seed(seed, episode))
+        done, steps, info = False, 0, {}
+        while not done:
+            action = agent.act(state, explore=False)
+            velocity = agent.to_velocity(action)
+            linear.append(velocity[0])
+            angular.append(velocity[1])
+            state, _, terminated, truncated, info = env.step(action)
+            steps += 1
+            done = terminated or truncated or (max_steps is not None and steps >= max_steps)
+        outcome = int(info["outcome"]) if terminated or truncated else 3
+        outcomes.append(outcome)
+        actions_taken.append(steps)
+    reached = [n for n, o in zip(actions_taken, outcomes) if o == 1]
+    return {"episodes": episodes, "success_ratio": outcomes.count(1) / episodes,
+            "collisions": outcomes.count(2), "timeouts": outcomes.count(3),
+            "actions_mean": float(np.mean(reached)) if reached else math.nan,
+            "actions_std": float(np.std(reached)) if reached else math.nan,
+            "linear_speed_mean": float(np.mean(linear)), "angular_speed_mean": float(np.mean(angular))}
+
+
+def write_json(path: Path, data: Dict[str, Any]) -> None:
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")

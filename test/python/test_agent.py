@@ -1,0 +1,179 @@
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.networks import Actor, Critic
+from rl_slam.agent.noise import OrnsteinUhlenbeckNoise
+from rl_slam.agent.params import DDPGParams, load_params
+from rl_slam.agent.replay_buffer import ReplayBuffer
+
+configure_torch()
+SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_starts=16)
+
+
+def test_networks_have_the_papers_shape_and_ranges():
+    params = DDPGParams()
+    actor, critic = Actor(44, params), Critic(44, params)
+    linears = [m for m in actor.modules() if isinstance(m, torch.nn.Linear)]
+    assert [(m.in_features, m.out_features) for m in linears] == [(44, 512), (512, 512), (512, 512), (512, 2)]
+    critic_linears = [m for m in critic.modules() if isinstance(m, torch.nn.Linear)]
+    # The action (2) joins at the second layer.
+    assert [(m.in_features, m.out_features) for m in critic_linears] == [(44, 512), (514, 512), (512, 512),
+                                                                         (512, 1)]
+    out = actor(torch.randn(1000, 44) * 10)
+    assert out[:, 0].min() >= 0 and out[:, 0].max() <= 1
+    assert out[:, 1].min() >= -1 and out[:, 1].max() <= 1
+    assert critic(torch.randn(5, 44), out[:5]).shape == (5,)
+
+
+def test_initialisation_bounds():
+    actor = Actor(44, DDPGParams())
+    hidden = [m for m in actor.modules() if isinstance(m, torch.nn.Linear)][:-1]
+    for layer in hidden:
+        bound = 1 / math.sqrt(layer.in_features)
+        assert layer.weight.abs().max() <= bound and layer.weight.abs().max() > 0.9 * bound
+        assert layer.bias.abs().max() <= bound
+    assert actor.head.weight.abs().max() <= 3e-3 and actor.head.bias.abs().max() <= 3e-3
+
+
+def test_actions_are_scaled_and_clipped():
+    agent = DDPGAgent(44, SMALL, seed=0)
+    for _ in range(200):
+        action = agent.act(np.random.default_rng(0).normal(size=44).astype(np.float32), explore=True)
+        assert 0 <= action[0] <= 1 and -1 <= action[1] <= 1
+    assert agent.to_velocity(np.array([1.0, -1.0])).tolist() == [0.25, -1.0]
+
+
+def fill(agent, n=200, seed=0):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        agent.buffer.add(rng.normal(size=44), rng.uniform([0, -1], [1, 1]), rng.normal(), rng.normal(size=44),
+                         rng.random() < 0.1)
+
+
+def test_one_update_lowers_the_critic_loss_on_a_fixed_batch():
+    agent = DDPGAgent(44, SMALL, seed=0)
+    fill(agent)
+    batch = agent.buffer.sample(64)
+    before = agent.critic_loss(batch)
+    agent.update(batch)
+    assert agent.critic_loss(batch) < before
+
+
+def test_soft_target_update_moves_by_tau():
+    agent = DDPGAgent(44, DDPGParams(hidden_units=8, tau=0.1, replay_size=100, batch_size=8), seed=0)
+    fill(agent, 50)
+    before = [p.clone() for p in agent.critic_target.parameters()]
+    agent.update()
+    for old, target, online in zip(before, agent.critic_target.parameters(), agent.critic.parameters()):
+        assert torch.allclose(target, 0.9 * old + 0.1 * online, atol=1e-6)
+
+
+def test_same_seed_same_first_actions_other_seed_other_actions():
+    state = np.linspace(-1, 1, 44).astype(np.float32)
+    first = [DDPGAgent(44, SMALL, seed=3).act(state, explore=True) for _ in range(2)]
+    other = DDPGAgent(44, SMALL, seed=4).act(state, explore=True)
+    np.testing.assert_array_equal(first[0], first[1])
+    assert not np.array_equal(first[0], other)
+
+
+def test_replay_buffer_wraps_around_and_keeps_terminals():
+    buffer = ReplayBuffer(5, 3, 2, np.random.default_rng(0))
+    for i in range(8):
+        buffer.add(np.full(3, i), np.zeros(2), float(i), np.full(3, i + 1), terminal=(i == 6))
+    assert len(buffer) == 5
+    assert sorted(buffer.rewards.tolist()) == [3.0, 4.0, 5.0, 6.0, 7.0]
+    assert buffer.terminals[buffer.rewards == 6.0].tolist() == [1.0]
+    assert buffer.terminals.sum() == 1.0
+    batch = buffer.sample(100)
+    assert set(batch["rewards"].tolist()) <= {3.0, 4.0, 5.0, 6.0, 7.0}
+    np.testing.assert_array_equal(batch["next_states"][:, 0], batch["states"][:, 0] + 1)
+
+
+def test_ou_noise_statistics():
+    noise = OrnsteinUhlenbeckNoise(2, theta=0.15, sigma=0.2, rng=np.random.default_rng(0))
+    samples = np.array([noise.sample() for _ in range(50000)])[1000:]
+    assert np.abs(samples.mean(axis=0)).max() < 0.05
+    stationary_std = 0.2 / math.sqrt(2 * 0.15 - 0.15 ** 2)  # AR(1): sigma / sqrt(1 - (1 - theta)^2)
+    np.testing.assert_allclose(samples.std(axis=0), stationary_std, rtol=0.1)
+    lag1 = np.corrcoef(samples[:-1, 0], samples[1:, 0])[0, 1]
+    assert lag1 == pytest.approx(0.85, abs=0.02)
+    noise.reset()
+    assert noise.state.tolist() == [0.0, 0.0]
+
+
+def test_checkpoint_round_trip_restores_everything(tmp_path):
+    agent = DDPGAgent(44, SMALL, seed=0)
+    fill(agent)
+    for _ in range(5):
+        agent.update()
+    agent.save(tmp_path / "ck.pt", {"episodes": 7})
+    restored = DDPGAgent(44, SMALL, seed=99)
+    assert restored.load(tmp_path / "ck.pt") == {"episodes": 7}
+    state = np.ones(44, dtype=np.float32)
+    np.testing.assert_array_equal(agent.act(state, explore=True), restored.act(state, explore=True))
+    assert agent.update() == restored.update()  # same buffer, same sampling RNG, same optimiser state
+    assert len(restored.buffer) == 200 and restored.updates == agent.updates
+
+
+def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
+    agent = DDPGAgent(44, SMALL, seed=0)
+    (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="not a readable checkpoint"):
+        agent.load(tmp_path / "bad.pt")
+    with pytest.raises(CheckpointError, match="no such checkpoint"):
+        agent.load(tmp_path / "missing.pt")
+    torch.save({"format": 1, "state_dim": 10, "params": {"hidden_units": 32}}, tmp_path / "other.pt")
+    with pytest.raises(CheckpointError, match="does not fit"):
+        agent.load(tmp_path / "other.pt")
+
+
+def test_checkpoint_loading_never_runs_code(tmp_path):
+    class Payload:
+        def __reduce__(self):
+            return (exec, ("open(%r, 'w').write('pwned')" % str(tmp_path / "pwned"),))
+
+    torch.save({"format": 1, "payload": Payload()}, tmp_path / "evil.pt")
+    with pytest.raises(CheckpointError):
+        DDPGAgent(44, SMALL, seed=0).load(tmp_path / "evil.pt")
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_params_file_overrides_and_rejects_unknown_keys(tmp_path):
+    path = tmp_path / "ddpg.yaml"
+    path.write_text("actor_lr: 0.0005\nbatch_size: 32\n")
+    params = load_params(path)
+    assert params.actor_lr == 0.0005 and params.batch_size == 32 and params.tau == 0.001
+    path.write_text("actor_learning_rate: 0.1\n")
+    with pytest.raises(ValueError, match="unknown DDPG parameter 'actor_learning_rate'"):
+        load_params(path)
+    with pytest.raises(ValueError, match="batch_size must be int"):
+        load_params(None, batch_size=3.5)
+
+
+def test_ddpg_learns_pendulum():
+    """The learning machinery end to end on a task DDPG is known to solve: the swing-up torque is the actor's
+    tanh head (x 2 N m). A random policy scores about -1,200 per episode, a solved one about -150."""
+    import gymnasium
+
+    env = gymnasium.make("Pendulum-v1")
+    agent = DDPGAgent(3, DDPGParams(hidden_units=256, tau=0.005, critic_weight_decay=0.0, learning_starts=1000,
+                                    replay_size=50000), seed=0)
+    returns = []
+    for episode in range(40):
+        state, _ = env.reset(seed=episode)
+        agent.noise.reset()
+        total, done = 0.0, False
+        while not done:
+            action = agent.act(state, explore=True)
+            next_state, reward, terminated, truncated, _ = env.step([2.0 * action[1]])
+            agent.buffer.add(state, action, reward, next_state, terminated)
+            state, total, done = next_state, total + reward, terminated or truncated
+            if len(agent.buffer) >= agent.params.learning_starts:
+                agent.update()
+        returns.append(total)
+    assert np.mean(returns[:5]) < -900
+    assert np.mean(returns[-5:]) > -400, returns

@@ -1,0 +1,48 @@
+import csv
+
+import pytest
+
+from rl_slam.agent.ddpg import DDPGAgent, configure_torch
+from rl_slam.agent.params import DDPGParams
+from rl_slam.agent.train import train
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.world import load_world
+
+configure_torch()
+PARAMS = DDPGParams(hidden_units=16, replay_size=500, batch_size=8, learning_starts=8)
+
+
+def run(output_dir, episodes, resume=False, agent_seed=0):
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+    agent = DDPGAgent(44, PARAMS, seed=agent_seed)
+    counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None)
+    env.close()
+    with (output_dir / "episodes.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    return counters, rows
+
+
+def strip_timing(rows):
+    return [{k: v for k, v in row.items() if k not in ("wall_time_s", "steps_per_s")} for row in rows]
+
+
+def test_training_writes_one_csv_row_per_episode_and_a_checkpoint(tmp_path):
+    counters, rows = run(tmp_path, 3)
+    assert counters["episodes"] == 3 and len(rows) == 3
+    assert (tmp_path / "checkpoint.pt").exists()
+    assert {row["outcome"] for row in rows} <= {"reached", "collided", "timed_out"}
+    assert int(rows[-1]["env_steps"]) == counters["env_steps"]
+
+
+def test_resumed_run_equals_an_uninterrupted_one(tmp_path):
+    _, straight = run(tmp_path / "straight", 5)
+    run(tmp_path / "resumed", 2)  # "killed" after its checkpoint at episode 2
+    counters, resumed = run(tmp_path / "resumed", 5, resume=True, agent_seed=123)  # the seed is restored too
+    assert counters["episodes"] == 5
+    assert strip_timing(resumed) == strip_timing(straight)
+
+
+def test_same_seed_same_run(tmp_path):
+    assert strip_timing(run(tmp_path / "a", 3)[1]) == strip_timing(run(tmp_path / "b", 3)[1])
+    assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])

@@ -58,6 +58,7 @@ install(TARGETS mapper_node rbpf_offline relations_error RUNTIME DESTINATION ${C
 # them with the interpreter this workspace was configured with (the one that sees Debian's ROS).
 catkin_install_python(PROGRAMS
   scripts/bench_sim
+  scripts/bench_slam
   scripts/demo_driver_node
   scripts/render_worlds
   scripts/sim_bridge_node

@@ -38,6 +38,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
+  <exec_depend>python3-gymnasium-pip</exec_depend>
+  <!-- torch: tools/setup.sh installs the CPU build (pip wheel on Debian 12, python3-torch on Debian 13) -->
+  <exec_depend>python3-pytorch-pip</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>

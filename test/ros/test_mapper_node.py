@@ -7,6 +7,7 @@ import threading
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import rospy
 import rostest
 import tf2_ros
@@ -115,6 +116,17 @@ class MapperNodeTest(unittest.TestCase):
         with self.lock:
             sequences = [m.sequence for m in self.history["mapper/map_posterior"]]
         self.assertEqual(sequences, list(range(1, len(sequences) + 1)))
+
+
+    def test_3_reconfigure_changes_tunable_parameters_while_mapping(self):
+        client = dynamic_reconfigure.client.Client("mapper", timeout=TIMEOUT)
+        config = client.update_configuration({"linearUpdate": 0.1, "srr": 0.05})
+        self.assertAlmostEqual(config["linearUpdate"], 0.1)
+        self.assertAlmostEqual(rospy.get_param("mapper/srr"), 0.05)
+        with self.lock:
+            self.history["mapper/entropy"] = []
+        self.drive(30, v=0.2, w=0.0)  # 0.6 m straight: several scans at the new 0.1 m threshold
+        self.assertTrue(wait_for(lambda: len(self.history["mapper/entropy"]) >= 3))
 
 
 if __name__ == "__main__":

@@ -26,10 +26,10 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_python_setup()
 
-add_message_files(FILES EpisodeStatus.msg MapPosterior.msg)
+add_message_files(FILES EpisodeStatus.msg MapPosterior.msg RewardTerms.msg)
 add_service_files(FILES LoadWorld.srv ResetEpisode.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
-generate_dynamic_reconfigure_options(cfg/Mapper.cfg)
+generate_dynamic_reconfigure_options(cfg/Mapper.cfg cfg/Reward.cfg)
 
 catkin_package(
   CATKIN_DEPENDS dynamic_reconfigure geometry_msgs message_runtime nav_msgs sensor_msgs std_msgs visualization_msgs
@@ -59,8 +59,10 @@ install(TARGETS mapper_node rbpf_offline relations_error RUNTIME DESTINATION ${C
 catkin_install_python(PROGRAMS
   scripts/bench_sim
   scripts/bench_slam
+  scripts/ddpg_agent_node
   scripts/demo_driver_node
   scripts/render_worlds
+  scripts/reward_server_node
   scripts/sim_bridge_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
@@ -83,6 +85,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_bridge.test)
   # The mapper behind the bridge: map, map -> odom, posterior, dynamic_map, ~reset.
   add_rostest(test/ros/mapper_node.test)
+  # train.launch with a tiny budget: CSV, checkpoint, plots, summary; then a resumed run.
+  add_rostest(test/ros/train_launch.test)
   # ROS-free Python cores (simulator; later reward and agent): pytest, no roscore.
   set(pytest_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml)
   catkin_run_tests_target("pytest" "python" "pytest-python.xml"

@@ -2,4 +2,5 @@
 from catkin_pkg.python_setup import generate_distutils_setup
 from setuptools import setup
 
-setup(**generate_distutils_setup(packages=["rl_slam", "rl_slam.sim", "rl_slam.nodes"], package_dir={"": "src"}))
+PACKAGES = ["rl_slam", "rl_slam.agent", "rl_slam.env", "rl_slam.nodes", "rl_slam.reward", "rl_slam.sim"]
+setup(**generate_distutils_setup(packages=PACKAGES, package_dir={"": "src"}))

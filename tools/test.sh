@@ -18,13 +18,8 @@ rm -rf build/test_results
 catkin_make run_tests -DPYTHON_EXECUTABLE="$rl_slam_venv_dir/bin/python" -j1 2>&1 |
   grep -v -e '^-- ' -e '^\[ *[0-9]*%\]' -e '^Scanning' -e '^Built target' || true
 echo
-results=$(catkin_test_results build/test_results --all || true)
-echo "$results" | grep -v -e '^Skipping' -e '^$'
-summary=$(echo "$results" | tail -n 1)
-# "Summary: 25 tests, 0 errors, 0 failures, 0 skipped"
-read -r total errors failures skipped < <(echo "$summary" | sed -E 's/[^0-9]+/ /g')
-failed=$((errors + failures))
-passed=$((total - failed - skipped))
-echo "tests: $passed passed, $failed failed, $skipped skipped"
-if [ "$total" -eq 0 ]; then echo "test.sh: no test ran" >&2; exit 1; fi
-[ "$failed" -eq 0 ]
+catkin_test_results build/test_results --all | grep -v -e '^Skipping' -e '^$' || true
+# A rostest whose node died leaves no test cases, only a failed wrapper: catkin_test_results catches that one.
+catkin_test_results build/test_results >/dev/null || { echo "test.sh: catkin_test_results reports failures" >&2; summary_failed=1; }
+python3 "$repo_dir/tools/junit_summary.py" build/test_results || summary_failed=1
+[ -z "${summary_failed:-}" ] || { echo "test.sh: failed (or no test ran)" >&2; exit 1; }

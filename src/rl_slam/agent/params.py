@@ -37,8 +37,6 @@ class DDPGParams:
     learning_starts: int = 1000
     """Environment steps taken with the (noisy) initial policy before the first update."""
     updates_per_step: int = 1
-    max_episode_steps: int = 1000
-    """Training episodes time out after this many steps (evaluation: 300)."""
 
     def __post_init__(self) -> None:
         for name in ("actor_lr", "critic_lr", "tau", "gamma", "max_linear_speed", "max_angular_speed"):
@@ -47,7 +45,7 @@ class DDPGParams:
                 raise ValueError(f"{name} must be a positive number, got {value}")
         if not 0 < self.tau <= 1 or not 0 < self.gamma <= 1:
             raise ValueError("tau and gamma must lie in (0, 1]")
-        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "max_episode_steps"):
+        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.batch_size > self.replay_size:

@@ -31,10 +31,12 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     output_dir/checkpoint.pt (every checkpoint_every episodes and at the end). Returns the counters."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
-    counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed}
+    counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed,
+                                "time_s": {"environment": 0.0, "policy": 0.0, "learner": 0.0}}
     if resume and checkpoint.exists():
         counters.update(agent.load(checkpoint))
         log(f"resumed from {checkpoint}: episode {counters['episodes']}, {counters['env_steps']} steps")
+    timing = counters["time_s"]  # seconds in env.reset/step (simulator, mapper, reward, messaging), act, update
     csv_path = output_dir / "episodes.csv"
     rows = _read_rows(csv_path)[: counters["episodes"]] if resume else []
     with csv_path.open("w", newline="") as stream:
@@ -49,13 +51,21 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
     while counters["episodes"] < episodes:
         episode = counters["episodes"]
+        clock = time.perf_counter()
         state, _ = env.reset(seed=episode_seed(seed, episode))
         agent.noise.reset()
         episode_return, steps, info = 0.0, 0, {}
         done = False
         while not done:
+            now = time.perf_counter()
+            timing["environment"] += now - clock
             action = agent.act(state, explore=True)
+            clock = time.perf_counter()
+            timing["policy"] += clock - now
             next_state, reward, terminated, truncated, info = env.step(action)
+            now = time.perf_counter()
+            timing["environment"] += now - clock
+            clock = now
             agent.buffer.add(state, action, reward, next_state, terminated)
             state = next_state
             episode_return += reward
@@ -65,6 +75,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
                 for _ in range(params.updates_per_step):
                     losses = agent.update()
+                now = time.perf_counter()
+                timing["learner"] += now - clock
+                clock = now
             done = terminated or truncated
         outcome = int(info["outcome"])
         outcomes.append(outcome)

@@ -1,0 +1,19 @@
+# DDPG hyper-parameters (src/rl_slam/agent/params.py documents each); these are the paper's. Keys must be
+# DDPGParams fields: a typo is an error, not a silently ignored setting. Episode length (the paper's 1000 steps in
+# training) is the simulator's: sim_bridge_node's ~episode/max_steps.
+hidden_units: 512          # 3 hidden layers of 512, actor and critic
+hidden_layers: 3
+max_linear_speed: 0.25     # m/s: sigmoid head x this
+max_angular_speed: 1.0     # rad/s: tanh head x this
+actor_lr: 0.0001
+critic_lr: 0.001
+critic_weight_decay: 0.01  # L2 regularisation of the critic
+gamma: 0.99
+tau: 0.001
+init_final_layer: 0.003    # output layers uniform in [-3e-3, 3e-3]
+ou_theta: 0.15
+ou_sigma: 0.2
+replay_size: 100000
+batch_size: 64
+learning_starts: 1000      # steps before the first update (ours; the paper does not say)
+updates_per_step: 1

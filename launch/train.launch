@@ -1,0 +1,48 @@
+<!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
+     roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [seed:=0]
+                                    [output_dir:=...] [resume:=true] [gui:=true]
+     Ends when training and the final evaluation are done; results in output_dir (see README "Training"). -->
+<launch>
+  <arg name="world" default="Env-1" doc="training world: shipped name or YAML path"/>
+  <arg name="robot" default="rosbot" doc="rosbot or jackal"/>
+  <arg name="reward" default="slam" doc="slam (shaped, eq. final_reward) or standard (eq. reward)"/>
+  <arg name="seed" default="0" doc="one seed for simulator, mapper and agent"/>
+  <arg name="episodes" default="2000" doc="training episodes (the paper's 2000)"/>
+  <arg name="output_dir" default="$(env HOME)/.ros/rl_slam/train_$(arg reward)_seed$(arg seed)"/>
+  <arg name="resume" default="false" doc="continue a killed run from output_dir/checkpoint.pt"/>
+  <arg name="config" default="$(find rl_slam)/config/ddpg.yaml" doc="DDPG hyper-parameters"/>
+  <arg name="max_episode_steps" default="1000" doc="training episodes time out after this many steps"/>
+  <arg name="eval_episodes" default="100" doc="seeded targets of the final map-less evaluation"/>
+  <arg name="mapper_scan_every" default="1" doc="publish the mapper's 360-beam scan every N steps"/>
+  <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <node pkg="rl_slam" type="sim_bridge_node" name="sim_bridge" output="log" required="true">
+    <param name="world" type="str" value="$(arg world)"/>
+    <param name="robot" type="str" value="$(arg robot)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="mode" value="lockstep"/>
+    <param name="mapper_scan_every" value="$(arg mapper_scan_every)"/>
+    <param name="episode/max_steps" value="$(arg max_episode_steps)"/>
+  </node>
+
+  <include file="$(find rl_slam)/launch/mapper.launch">
+    <arg name="seed" value="$(arg seed)"/>
+  </include>
+
+  <node pkg="rl_slam" type="reward_server_node" name="reward_server" output="log" required="true">
+    <param name="reward/shaped" value="$(eval reward == 'slam')"/>
+  </node>
+
+  <node pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">
+    <param name="episodes" value="$(arg episodes)"/>
+    <param name="output_dir" type="str" value="$(arg output_dir)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="config" type="str" value="$(arg config)"/>
+    <param name="eval_episodes" value="$(arg eval_episodes)"/>
+  </node>
+
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl_slam)/config/sim.rviz"/>
+</launch>

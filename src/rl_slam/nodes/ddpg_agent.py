@@ -1,0 +1,114 @@
+"""ddpg_agent_node: trains the DDPG agent on the ROS stack (RosNavEnv), then evaluates the final policy map-less
+and writes OUTPUT_DIR/{episodes.csv, checkpoint.pt, actor.pt, summary.json, *.png}."""
+
+from __future__ import annotations
+
+import platform
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import rospy
+import torch
+from std_srvs.srv import Trigger
+
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.params import load_params
+from rl_slam.agent.plots import write_training_plots
+from rl_slam.agent.train import evaluate, train, write_json
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.nodes import ros_params
+from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.reward.params import RewardParams
+from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.robot import get_robot
+from rl_slam.sim.world import load_world
+
+
+@dataclass(frozen=True)
+class AgentNodeParams:
+    episodes: int = 2000
+    """Training episodes (the paper's 2000), counting those of a resumed run."""
+    output_dir: str = "~/.ros/rl_slam/train"
+    """Where episodes.csv, checkpoint.pt, actor.pt, summary.json and the plots go."""
+    seed: int = 0
+    """Seeds the networks, the noise, the replay sampling and every episode."""
+    resume: bool = False
+    """Continue from output_dir/checkpoint.pt (a killed run) instead of starting over."""
+    config: str = ""
+    """DDPG hyper-parameter file (config/ddpg.yaml); empty: the paper's defaults."""
+    checkpoint_every: int = 100
+    """Episodes between checkpoints (and one at the end)."""
+    eval_episodes: int = 100
+    """Seeded targets of the final map-less evaluation."""
+    eval_max_steps: int = 300
+    """Actions per evaluation episode (the paper's 300)."""
+    eval_seed: int = 1000
+    reset_mapper: bool = True
+    """Call mapper/reset before training, so that every run maps its world from scratch."""
+
+
+def _git_sha() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).parent, timeout=5).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return ""
+
+
+def main() -> None:
+    rospy.init_node("ddpg_agent")
+    try:
+        p = ros_params.load(AgentNodeParams, "~")
+        ddpg = load_params(p.config or None)
+    except (ros_params.ParamError, ValueError, OSError) as exc:
+        rospy.logfatal("ddpg_agent: %s", exc)
+        raise SystemExit(1)
+    configure_torch()
+    output_dir = Path(p.output_dir).expanduser()
+    world_name = rospy.get_param("sim_bridge/world", "Env-1")
+    robot_name = rospy.get_param("sim_bridge/robot", "rosbot")
+    shaped = rospy.get_param("reward_server/reward/shaped", True)
+    rospy.loginfo("ddpg_agent: %d episodes on %s, %s reward, seed %d, git %s, into %s", p.episodes, world_name,
+                  "shaped" if shaped else "standard", p.seed, _git_sha() or "?", output_dir)
+    rospy.loginfo("ddpg_agent: %s", ddpg)
+    if p.reset_mapper and not p.resume:
+        try:
+            rospy.wait_for_service("mapper/reset", timeout=30.0)
+            rospy.ServiceProxy("mapper/reset", Trigger)()
+        except rospy.ROSException:
+            rospy.logwarn("ddpg_agent: no mapper/reset service: the map is not reset")
+
+    env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
+    agent = DDPGAgent(44, ddpg, seed=p.seed)
+    began = time.monotonic()
+    try:
+        counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
+                         checkpoint_every=p.checkpoint_every, log=rospy.loginfo)
+    except CheckpointError as exc:
+        rospy.logfatal("ddpg_agent: %s", exc)
+        raise SystemExit(1)
+    wall = time.monotonic() - began
+    torch.save(agent.actor.state_dict(), output_dir / "actor.pt")
+    plots = write_training_plots(output_dir / "episodes.csv", output_dir,
+                                 f"{world_name}, {'shaped' if shaped else 'standard'} reward, seed {p.seed}")
+
+    # Map-less evaluation on the ROS-free simulator core: the policy sees only laser, goal and last action.
+    eval_env = NavEnv(load_world(world_name), get_robot(robot_name), RewardParams(shaped=shaped),
+                      EpisodeParams(max_steps=p.eval_max_steps), seed=p.eval_seed)
+    evaluation = evaluate(eval_env, agent, p.eval_episodes, seed=p.eval_seed)
+    timing = counters.get("time_s", {})
+    summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
+               "episodes": counters["episodes"], "steps_per_s": round(counters["env_steps"] / max(wall, 1e-9), 1),
+               "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
+               "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
+                                                                  ddpg.__dataclass_fields__},
+               "eval": evaluation, "actor": str(output_dir / "actor.pt"), "plots": [str(x) for x in plots],
+               "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
+    write_json(output_dir / "summary.json", summary)
+    rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, actions "
+                  "%.1f +- %.1f; %s", summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
+                  100 * evaluation["success_ratio"], evaluation["actions_mean"], evaluation["actions_std"],
+                  output_dir / "summary.json")
+    rospy.signal_shutdown("training finished")

@@ -1,0 +1,126 @@
+"""RosNavEnv: the navigation task as a gymnasium.Env whose step and reset go through ROS, in the style of
+openai_ros: cmd_vel to sim_bridge_node (lockstep), then the step's agent_scan, odom, episode status and
+reward_server_node's reward, all with the step's stamp. Any gymnasium agent (e.g. Stable-Baselines3) can train on
+the ROS stack through it; spaces and observation are NavEnv's."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from typing import Any, Dict, Optional
+
+import gymnasium
+import numpy as np
+import rospy
+from geometry_msgs.msg import Point, Pose2D, Twist
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
+
+from rl_slam.env.nav_env import goal_polar
+from rl_slam.msg import EpisodeStatus, RewardTerms
+from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
+from rl_slam.sim.navigation import Outcome
+from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
+
+
+class RosNavEnv(gymnasium.Env):
+    metadata = {"render_modes": []}
+
+    def __init__(self, max_linear_speed: float = 0.25, max_angular_speed: float = 1.0, timeout: float = 30.0) -> None:
+        self.timeout = timeout
+        self.action_scale = np.array([max_linear_speed, max_angular_speed])
+        self.lidar = AGENT_LIDAR
+        high = np.concatenate([np.full(40, self.lidar.max_range), [10.0, math.pi], self.action_scale])
+        low = np.concatenate([np.full(40, self.lidar.min_range), [0.0, -math.pi], [0.0, -max_angular_speed]])
+        self.observation_space = gymnasium.spaces.Box(low.astype(np.float32), high.astype(np.float32))
+        self.action_space = gymnasium.spaces.Box(np.array([0.0, -1.0], np.float32), np.array([1.0, 1.0], np.float32))
+        self._latest: Dict[str, Any] = {}
+        self._arrived = threading.Condition()
+        self._subscribers = [
+            rospy.Subscriber("agent_scan", LaserScan, self._store, "scan", queue_size=5, tcp_nodelay=True),
+            rospy.Subscriber("odom", Odometry, self._store, "odom", queue_size=5, tcp_nodelay=True),
+            rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, self._store, "status", queue_size=5,
+                             tcp_nodelay=True),
+            rospy.Subscriber("reward_server/reward", RewardTerms, self._store, "reward", queue_size=5,
+                             tcp_nodelay=True)]
+        self._cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
+        rospy.wait_for_service("sim_bridge/reset_episode", timeout=timeout)
+        self._reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
+        self._wait(lambda: self._cmd.get_num_connections() > 0
+                   and all(s.get_num_connections() > 0 for s in self._subscribers), "the bridge and reward server")
+        self.last_reward: Optional[RewardTerms] = None
+
+    def _store(self, msg, key: str) -> None:
+        with self._arrived:
+            self._latest[key] = msg
+            self._arrived.notify_all()
+
+    def _wait(self, predicate, what: str) -> None:
+        deadline = time.monotonic() + self.timeout  # wall clock: simulated time waits for us
+        with self._arrived:
+            while not predicate():
+                if rospy.is_shutdown():
+                    raise RuntimeError("ROS shut down")
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    raise TimeoutError(f"no {what} within {self.timeout:.0f} s")
+                self._arrived.wait(min(remaining, 0.1))
+
+    def _observation_at(self, stamp) -> bool:
+        msgs = [self._latest.get(k) for k in ("scan", "odom", "status")]
+        return all(m is not None and m.header.stamp == stamp for m in msgs)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        super().reset(seed=seed)
+        options = options or {}
+        request = ResetEpisodeRequest(reseed=seed is not None, seed=seed or 0)
+        if options.get("start") is not None:
+            request.set_start, request.start = True, Pose2D(*options["start"])
+        if options.get("goal") is not None:
+            request.set_goal, request.goal = True, Point(options["goal"][0], options["goal"][1], 0.0)
+        response = self._reset(request)
+        if not response.success:
+            raise ValueError(f"reset_episode refused: {response.message}")
+        self._wait(lambda: (self._latest.get("status") is not None
+                            and self._latest["status"].episode == response.episode
+                            and self._latest["status"].step == 0
+                            and self._observation_at(self._latest["status"].header.stamp)), "first observation")
+        info = {"start": (response.start.x, response.start.y, response.start.theta),
+                "goal": (response.goal.x, response.goal.y), "episode": response.episode}
+        return self._observation(), info
+
+    def step(self, action):
+        action = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
+        command = action * self.action_scale
+        with self._arrived:
+            before = self._latest["status"].header.stamp
+        twist = Twist()
+        twist.linear.x, twist.angular.z = float(command[0]), float(command[1])
+        self._cmd.publish(twist)
+
+        def complete() -> bool:
+            status, reward = self._latest.get("status"), self._latest.get("reward")
+            return (status.header.stamp > before and self._observation_at(status.header.stamp)
+                    and reward is not None and reward.header.stamp == status.header.stamp)
+
+        self._wait(complete, "step result (scan, odom, status and reward)")
+        status, self.last_reward = self._latest["status"], self._latest["reward"]
+        outcome = Outcome(status.outcome)
+        info = {"outcome": outcome, "map_confidence": self.last_reward.map_confidence, "terms": self.last_reward}
+        return (self._observation(), float(self.last_reward.reward), outcome in (Outcome.REACHED, Outcome.COLLIDED),
+                outcome == Outcome.TIMED_OUT, info)
+
+    def _observation(self) -> np.ndarray:
+        scan, odom, status = self._latest["scan"], self._latest["odom"], self._latest["status"]
+        ranges = to_observation(np.asarray(scan.ranges), self.lidar)
+        pose = odom.pose.pose
+        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+        distance, bearing = goal_polar((pose.position.x, pose.position.y, yaw), (status.goal.x, status.goal.y))
+        velocity = [odom.twist.twist.linear.x, odom.twist.twist.angular.z]
+        return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
+
+    def close(self) -> None:
+        for subscriber in self._subscribers:
+            subscriber.unregister()
+        self._cmd.unregister()

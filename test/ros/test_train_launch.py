@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, and a
+second run with resume:=true continues the first."""
+
+import csv
+import json
+import os
+import socket
+import subprocess
+import tempfile
+import unittest
+from pathlib import Path
+
+import rostest
+
+TIMING_COLUMNS = ("wall_time_s", "steps_per_s")
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def train(output_dir, episodes, resume):
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
+               ROS_HOME=tempfile.mkdtemp(prefix="train_launch_test_"))
+    command = ["roslaunch", "-p", str(port), "rl_slam", "train.launch", f"episodes:={episodes}",
+               f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
+               "eval_episodes:=3", "seed:=2"]
+    return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=180)
+
+
+def rows(output_dir):
+    with (output_dir / "episodes.csv").open() as stream:
+        return [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in csv.DictReader(stream)]
+
+
+class TrainLaunchTest(unittest.TestCase):
+    def test_train_then_resume(self):
+        output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        first = train(output_dir, 3, resume=False)
+        self.assertIn("ddpg_agent: done", first.stdout, first.stdout[-3000:])
+        for name in ("episodes.csv", "checkpoint.pt", "actor.pt", "summary.json", "collision_ratio.png",
+                     "success_rate.png", "episode_return.png"):
+            self.assertTrue((output_dir / name).is_file(), name)
+        summary = json.loads((output_dir / "summary.json").read_text())
+        for key in ("wall_time_s", "env_steps", "episodes", "steps_per_s", "time_breakdown", "seed", "reward",
+                    "world"):
+            self.assertIn(key, summary)
+        for key in ("success_ratio", "actions_mean", "actions_std"):
+            self.assertIn(key, summary["eval"])
+        self.assertEqual(summary["episodes"], 3)
+        self.assertEqual(summary["reward"], "slam")
+        first_rows = rows(output_dir)
+        self.assertEqual(len(first_rows), 3)
+        self.assertEqual(int(first_rows[-1]["env_steps"]), summary["env_steps"])
+
+        second = train(output_dir, 5, resume=True)
+        self.assertIn("resumed from", second.stdout, second.stdout[-3000:])
+        resumed = rows(output_dir)
+        self.assertEqual(len(resumed), 5)
+        self.assertEqual(resumed[:3], first_rows)
+        self.assertEqual(json.loads((output_dir / "summary.json").read_text())["episodes"], 5)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rl_slam", "train_launch_test", TrainLaunchTest)

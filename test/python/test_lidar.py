@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from rl_slam.sim.lidar import AGENT_LIDAR, LidarParams, to_observation
-from rl_slam.sim.world import parse_world
 
 
 def analytic_ranges(world, origin, yaw, angles):

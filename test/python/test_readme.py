@@ -16,6 +16,9 @@ PARAMETER_CLASSES = [
     ("src/rl_slam/sim/lidar.py", "LidarParams", "~agent_scan/"),
     ("src/rl_slam/sim/odometry.py", "OdometryNoise", "~odometry/"),
     ("src/rl_slam/sim/navigation.py", "EpisodeParams", "~episode/"),
+    ("src/rl_slam/reward/params.py", "RewardParams", "~reward/"),
+    ("src/rl_slam/nodes/reward_server.py", "RewardServerParams", "~"),
+    ("src/rl_slam/nodes/ddpg_agent.py", "AgentNodeParams", "~"),
 ]
 
 

@@ -1,6 +1,5 @@
 import csv
 
-import pytest
 
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams

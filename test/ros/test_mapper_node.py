@@ -4,7 +4,6 @@ dynamic_map and ~reset."""
 
 import math
 import threading
-import time
 import unittest
 
 import dynamic_reconfigure.client
@@ -17,19 +16,11 @@ from nav_msgs.srv import GetMap
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
+
 from rl_slam.msg import EpisodeStatus, MapPosterior
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
 
-TIMEOUT = 30.0
-
-
-def wait_for(predicate, timeout=TIMEOUT):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.005)
-    return False
 
 
 class MapperNodeTest(unittest.TestCase):

@@ -15,19 +15,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
+from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
+
 from rl_slam.msg import EpisodeStatus
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
 
-TIMEOUT = 20.0  # wall-clock seconds: simulated time stands still in lockstep, so never rospy.sleep here
-
-
-def wait_for(predicate, timeout=TIMEOUT):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.005)
-    return False
 
 
 class SimBridgeTest(unittest.TestCase):

@@ -14,7 +14,7 @@ import gymnasium
 import numpy as np
 
 from rl_slam.reward.params import RewardParams
-from rl_slam.reward.reward_fn import Event, compute_reward, occupied_cells_in_view
+from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
 from rl_slam.sim.lidar import AGENT_LIDAR, LidarParams, to_observation
 from rl_slam.sim.navigation import EpisodeParams, NavigationSim, Outcome
 from rl_slam.sim.odometry import OdometryNoise
@@ -69,9 +69,7 @@ class NavEnv(gymnasium.Env):
         pose = self.map_source.pose(self.simulator)
         distance, _ = goal_polar(pose, self.nav.episode.goal)
         occupied = occupied_cells_in_view(self.map_source.occupied_cells(), pose, self.reward_params)
-        event = {Outcome.RUNNING: Event.NONE, Outcome.REACHED: Event.REACHED, Outcome.COLLIDED: Event.COLLIDED,
-                 Outcome.TIMED_OUT: Event.TIMED_OUT}[result.outcome]
-        terms = compute_reward(distance, event, occupied, self.map_source.confidence(), self.reward_params)
+        terms = compute_reward(distance, result.outcome, occupied, self.map_source.confidence(), self.reward_params)
         terminated = result.outcome in (Outcome.REACHED, Outcome.COLLIDED)
         truncated = result.outcome == Outcome.TIMED_OUT
         info = {"outcome": result.outcome, "terms": terms, "map_confidence": self.map_source.confidence()}

@@ -14,7 +14,8 @@ import tf2_ros
 from rl_slam.msg import EpisodeStatus, MapPosterior, RewardTerms
 from rl_slam.nodes import ros_params
 from rl_slam.reward.params import RewardParams
-from rl_slam.reward.reward_fn import Event, compute_reward, occupied_cells_in_view
+from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
+from rl_slam.sim.outcome import Outcome
 
 TRANSFORM_WAIT_S = 1.0  # wall clock: simulated time stands still while the agent waits for this reward
 
@@ -110,7 +111,7 @@ class RewardServerNode:
             return
         distance = float(np.hypot(status.goal.x - pose[0], status.goal.y - pose[1]))
         occupied = occupied_cells_in_view(self._cells, pose, self.reward)
-        terms = compute_reward(distance, Event(status.outcome), occupied, self._confidence, self.reward)
+        terms = compute_reward(distance, Outcome(status.outcome), occupied, self._confidence, self.reward)
         msg = RewardTerms(episode=status.episode, step=status.step, event=status.outcome, reward=terms.total,
                           distance_term=terms.distance_term, map_term=terms.map_term, event_term=terms.event_term,
                           goal_distance=distance, map_confidence=self._confidence,

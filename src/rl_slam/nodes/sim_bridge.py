@@ -11,7 +11,6 @@ import math
 import threading
 import time
 from dataclasses import dataclass
-from typing import Optional
 
 import rospy
 import tf2_ros

@@ -2,23 +2,15 @@
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
+from rl_slam.sim.outcome import Outcome
+
 from .params import RewardParams
-
-
-class Event(enum.IntEnum):
-    """What ended the step; the values are those of rl_slam/EpisodeStatus."""
-
-    NONE = 0
-    REACHED = 1
-    COLLIDED = 2
-    TIMED_OUT = 3
 
 
 @dataclass(frozen=True)
@@ -47,7 +39,7 @@ def occupied_cells_in_view(cells_xy: np.ndarray, pose: Sequence[float], params: 
     return distance[visible]
 
 
-def compute_reward(goal_distance: float, event: Event, occupied_distances: np.ndarray, map_confidence: float,
+def compute_reward(goal_distance: float, event: Outcome, occupied_distances: np.ndarray, map_confidence: float,
                    params: RewardParams) -> RewardTerms:
     """Eq. (reward) or, with params.shaped, eq. (final_reward) of the paper.
 
@@ -62,9 +54,9 @@ def compute_reward(goal_distance: float, event: Event, occupied_distances: np.nd
     occupied = np.asarray(occupied_distances, dtype=float)
     k = int(occupied.size)
     map_term = float(map_confidence * np.exp(-occupied).mean()) if params.shaped and k else 0.0
-    event_term = {Event.REACHED: params.reached_reward, Event.COLLIDED: params.collision_reward,
-                  Event.TIMED_OUT: params.timeout_reward}.get(Event(event), 0.0)
-    if event in (Event.REACHED, Event.COLLIDED):
+    event_term = {Outcome.REACHED: params.reached_reward, Outcome.COLLIDED: params.collision_reward,
+                  Outcome.TIMED_OUT: params.timeout_reward}.get(Outcome(event), 0.0)
+    if event in (Outcome.REACHED, Outcome.COLLIDED):
         total = event_term  # the paper: the sparse reward replaces the dense one on these events
     else:
         total = params.dense_scale * (distance_term - map_term) + event_term

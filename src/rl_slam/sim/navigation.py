@@ -2,25 +2,15 @@
 
 from __future__ import annotations
 
-import enum
 import math
 from dataclasses import dataclass
 from typing import Optional, Sequence, Tuple
 
 from .episodes import Episode, EpisodeError, EpisodeSampler, FreeSpaceGrid
 from .odometry import Pose2D
+from .outcome import Outcome
 from .simulator import Simulator
 from .world import World
-
-
-class Outcome(enum.IntEnum):
-    RUNNING = 0
-    REACHED = 1
-    """Within goal_tolerance of the goal (the paper's d_min)."""
-    COLLIDED = 2
-    """Touched a wall or an obstacle: a terminal state."""
-    TIMED_OUT = 3
-    """max_steps executed without reaching or colliding: a truncation, not a terminal state."""
 
 
 @dataclass(frozen=True)

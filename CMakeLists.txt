@@ -61,7 +61,9 @@ catkin_install_python(PROGRAMS
   scripts/bench_slam
   scripts/ddpg_agent_node
   scripts/demo_driver_node
+  scripts/evaluate
   scripts/render_worlds
+  scripts/reward_landscape
   scripts/reward_server_node
   scripts/sim_bridge_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}

@@ -12,10 +12,11 @@ configure_torch()
 PARAMS = DDPGParams(hidden_units=16, replay_size=500, batch_size=8, learning_starts=8)
 
 
-def run(output_dir, episodes, resume=False, agent_seed=0):
+def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False):
     env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
     agent = DDPGAgent(44, PARAMS, seed=agent_seed)
-    counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None)
+    counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None,
+                     tensorboard=tensorboard)
     env.close()
     with (output_dir / "episodes.csv").open() as stream:
         rows = list(csv.DictReader(stream))
@@ -26,8 +27,9 @@ def strip_timing(rows):
     return [{k: v for k, v in row.items() if k not in ("wall_time_s", "steps_per_s")} for row in rows]
 
 
-def test_training_writes_one_csv_row_per_episode_and_a_checkpoint(tmp_path):
-    counters, rows = run(tmp_path, 3)
+def test_training_writes_one_csv_row_per_episode_a_checkpoint_and_tensorboard_events(tmp_path):
+    counters, rows = run(tmp_path, 3, tensorboard=True)
+    assert list((tmp_path / "tensorboard").glob("events.out.tfevents.*"))
     assert counters["episodes"] == 3 and len(rows) == 3
     assert (tmp_path / "checkpoint.pt").exists()
     assert {row["outcome"] for row in rows} <= {"reached", "collided", "timed_out"}

@@ -26,9 +26,10 @@ def episode_seed(seed: int, episode: int) -> int:
 
 def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, resume: bool = False,
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
-          log_every: int = 10) -> Dict[str, Any]:
+          log_every: int = 10, tensorboard: bool = False) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run); writes output_dir/episodes.csv,
-    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end). Returns the counters."""
+    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end) and, with `tensorboard`, event files
+    in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed,
@@ -46,6 +47,11 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     codes = {name: code for code, name in OUTCOME_NAMES.items()}
     outcomes: Deque[int] = deque((codes[r["outcome"]] for r in rows), maxlen=100)
     params = agent.params
+    writer = None
+    if tensorboard:
+        from torch.utils.tensorboard import SummaryWriter
+
+        writer = SummaryWriter(str(output_dir / "tensorboard"), purge_step=counters["env_steps"] or None)
     started = time.monotonic() - counters["wall_time_s"]
     window_start, window_steps = time.monotonic(), 0
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
@@ -94,6 +100,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                "wall_time_s": round(counters["wall_time_s"], 2), "steps_per_s": round(steps_per_s, 1)}
         with csv_path.open("a", newline="") as stream:
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
+        if writer is not None:
+            _log_scalars(writer, row, counters["env_steps"])
         if counters["episodes"] % log_every == 0 or counters["episodes"] == episodes:
             log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
                 f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
@@ -101,7 +109,21 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             window_start, window_steps = now, 0
         if counters["episodes"] % checkpoint_every == 0 or counters["episodes"] == episodes:
             agent.save(checkpoint, counters)
+    if writer is not None:
+        writer.close()
     return counters
+
+
+def _log_scalars(writer, row: Dict[str, Any], step: int) -> None:
+    """CleanRL / Stable-Baselines3 key names."""
+    scalars = {"rollout/episode_return": row["return"], "rollout/episode_steps": row["steps"],
+               "rollout/success_rate": row["success_rate_100"], "rollout/collision_rate": row["collision_rate_100"],
+               "train/critic_loss": row["critic_loss"], "train/actor_loss": row["actor_loss"],
+               "train/q_mean": row["q_mean"], "slam/map_confidence": row["map_confidence"],
+               "time/fps": row["steps_per_s"]}
+    for key, value in scalars.items():
+        if not math.isnan(value):
+            writer.add_scalar(key, value, step)
 
 
 def _read_rows(path: Path):

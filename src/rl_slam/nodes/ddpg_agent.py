@@ -31,7 +31,7 @@ class AgentNodeParams:
     episodes: int = 2000
     """Training episodes (the paper's 2000), counting those of a resumed run."""
     output_dir: str = "~/.ros/rl_slam/train"
-    """Where episodes.csv, checkpoint.pt, actor.pt, summary.json and the plots go."""
+    """Where episodes.csv, checkpoint.pt, actor.pt, summary.json, the plots and tensorboard/ go."""
     seed: int = 0
     """Seeds the networks, the noise, the replay sampling and every episode."""
     resume: bool = False
@@ -85,7 +85,7 @@ def main() -> None:
     began = time.monotonic()
     try:
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
-                         checkpoint_every=p.checkpoint_every, log=rospy.loginfo)
+                         checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True)
     except CheckpointError as exc:
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)

@@ -47,11 +47,11 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     codes = {name: code for code, name in OUTCOME_NAMES.items()}
     outcomes: Deque[int] = deque((codes[r["outcome"]] for r in rows), maxlen=100)
     params = agent.params
-    writer = None
+    events = None
     if tensorboard:
         from torch.utils.tensorboard import SummaryWriter
 
-        writer = SummaryWriter(str(output_dir / "tensorboard"), purge_step=counters["env_steps"] or None)
+        events = SummaryWriter(str(output_dir / "tensorboard"), purge_step=counters["env_steps"] or None)
     started = time.monotonic() - counters["wall_time_s"]
     window_start, window_steps = time.monotonic(), 0
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
@@ -100,8 +100,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                "wall_time_s": round(counters["wall_time_s"], 2), "steps_per_s": round(steps_per_s, 1)}
         with csv_path.open("a", newline="") as stream:
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
-        if writer is not None:
-            _log_scalars(writer, row, counters["env_steps"])
+        if events is not None:
+            _log_scalars(events, row, counters["env_steps"])
         if counters["episodes"] % log_every == 0 or counters["episodes"] == episodes:
             log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
                 f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
@@ -109,8 +109,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             window_start, window_steps = now, 0
         if counters["episodes"] % checkpoint_every == 0 or counters["episodes"] == episodes:
             agent.save(checkpoint, counters)
-    if writer is not None:
-        writer.close()
+    if events is not None:
+        events.close()
     return counters
 
 

@@ -15,5 +15,5 @@ ou_theta: 0.15
 ou_sigma: 0.2
 replay_size: 100000
 batch_size: 64
-learning_starts: 1000      # steps before the first update (ours; the paper does not say)
+learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)
 updates_per_step: 1

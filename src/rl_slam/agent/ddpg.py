@@ -64,6 +64,10 @@ class DDPGAgent:
             action = action + self.noise.sample()
         return np.clip(action, [0.0, -1.0], [1.0, 1.0]).astype(np.float32)
 
+    def random_action(self) -> np.ndarray:
+        """Uniform over the normalised action space: the warm-up policy before learning starts."""
+        return self.rng.uniform([0.0, -1.0], [1.0, 1.0]).astype(np.float32)
+
     def to_velocity(self, action: np.ndarray) -> np.ndarray:
         """Normalised action -> (v m/s, w rad/s)."""
         return np.asarray(action, dtype=np.float64) * [self.params.max_linear_speed, self.params.max_angular_speed]

@@ -35,7 +35,8 @@ class DDPGParams:
     replay_size: int = 100_000
     batch_size: int = 64
     learning_starts: int = 1000
-    """Environment steps taken with the (noisy) initial policy before the first update."""
+    """Environment steps taken with uniformly random actions before the first update (ours: the paper does not
+    say how its buffer was first filled)."""
     updates_per_step: int = 1
 
     def __post_init__(self) -> None:

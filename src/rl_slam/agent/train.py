@@ -65,7 +65,10 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         while not done:
             now = time.perf_counter()
             timing["environment"] += now - clock
-            action = agent.act(state, explore=True)
+            if counters["env_steps"] < params.learning_starts:
+                action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
+            else:
+                action = agent.act(state, explore=True)
             clock = time.perf_counter()
             timing["policy"] += clock - now
             next_state, reward, terminated, truncated, info = env.step(action)

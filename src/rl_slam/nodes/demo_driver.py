@@ -75,7 +75,10 @@ class DemoDriverNode:
         cmd = Twist()
         cmd.linear.x = speed
         cmd.angular.z = float(np.clip(turn, -self.MAX_TURN, self.MAX_TURN))
-        self._cmd_pub.publish(cmd)
+        try:
+            self._cmd_pub.publish(cmd)
+        except rospy.ROSException:
+            pass  # the node is shutting down
 
 
 def main() -> None:

@@ -32,12 +32,33 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Mapper.cfg cfg/Reward.cfg)
 
 catkin_package(
-  CATKIN_DEPENDS dynamic_reconfigure geometry_msgs message_runtime nav_msgs sensor_msgs std_msgs visualization_msgs
+  CATKIN_DEPENDS dynamic_reconfigure geometry_msgs message_runtime nav_msgs roscpp sensor_msgs std_msgs std_srvs
+                 visualization_msgs
 )
 
 # The mapper: a ROS-free core (Eigen only; no catkin include paths reach it, so #include <ros/ros.h> fails there)
 # with its offline tools, then the ROS glue and the node.
-include(cmake/rl_slam_core.cmake)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+add_library(rl_slam_core
+  src/core/carmen_log.cc
+  src/core/grid_map.cc
+  src/core/map_io.cc
+  src/core/mapper_options.cc
+  src/core/motion_model.cc
+  src/core/parallel_executor.cc
+  src/core/particle_weights.cc
+  src/core/rbpf_mapper.cc
+  src/core/relation_error.cc
+  src/core/scan_matcher.cc
+  src/core/trajectory_fill.cc
+)
+target_include_directories(rl_slam_core PUBLIC include)
+target_link_libraries(rl_slam_core PUBLIC Eigen3::Eigen Threads::Threads)
+target_compile_options(rl_slam_core PRIVATE -Wall -Wextra)
+
+add_executable(relations_error src/core/relations_error_main.cc)
+target_link_libraries(relations_error PRIVATE rl_slam_core)
 
 add_library(rl_slam_ros src/ros/bag_log.cc src/ros/mapper_ros.cc src/ros/msg_conversion.cc src/ros/param_loading.cc)
 target_include_directories(rl_slam_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
@@ -45,14 +66,19 @@ target_include_directories(rl_slam_ros PUBLIC src/ros)
 target_link_libraries(rl_slam_ros PUBLIC rl_slam_core ${catkin_LIBRARIES})
 add_dependencies(rl_slam_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
-# rbpf_offline also reads rosbags when the ROS-side bag reader is linked in.
+# CARMEN logs with the core alone; rosbags too, with the ROS-side bag reader linked in.
+add_executable(rbpf_offline src/core/rbpf_offline_main.cc)
 target_link_libraries(rbpf_offline PRIVATE rl_slam_ros)
 target_compile_definitions(rbpf_offline PRIVATE RL_SLAM_WITH_ROSBAG)
+target_compile_options(rbpf_offline PRIVATE -Wall -Wextra)
 
 add_executable(mapper_node src/mapper_node.cc)
 target_link_libraries(mapper_node PRIVATE rl_slam_ros)
 
 install(TARGETS mapper_node rbpf_offline relations_error RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS rl_slam_core rl_slam_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # Python executables: thin shims over rl_slam.nodes / rl_slam tools. catkin writes devel-space relays that run
 # them with the interpreter this workspace was configured with (the one that sees Debian's ROS).

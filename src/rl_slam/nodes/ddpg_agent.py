@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import platform
 import subprocess
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,16 +79,15 @@ def main() -> None:
         except rospy.ROSException:
             rospy.logwarn("ddpg_agent: no mapper/reset service: the map is not reset")
 
-    env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
     agent = DDPGAgent(44, ddpg, seed=p.seed)
-    began = time.monotonic()
     try:
+        env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True)
-    except CheckpointError as exc:
+    except (CheckpointError, TimeoutError, ValueError, rospy.ROSException) as exc:
+        # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
-    wall = time.monotonic() - began
     torch.save(agent.actor.state_dict(), output_dir / "actor.pt")
     plots = write_training_plots(output_dir / "episodes.csv", output_dir,
                                  f"{world_name}, {'shaped' if shaped else 'standard'} reward, seed {p.seed}")
@@ -100,7 +98,8 @@ def main() -> None:
     evaluation = evaluate(eval_env, agent, p.eval_episodes, seed=p.eval_seed)
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
-               "episodes": counters["episodes"], "steps_per_s": round(counters["env_steps"] / max(wall, 1e-9), 1),
+               "episodes": counters["episodes"],
+               "steps_per_s": round(counters["env_steps"] / max(counters["wall_time_s"], 1e-9), 1),
                "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},

@@ -92,6 +92,7 @@ catkin_install_python(PROGRAMS
   scripts/reward_landscape
   scripts/reward_server_node
   scripts/sim_bridge_node
+  scripts/tune_reward
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
 )
 install(DIRECTORY config launch worlds DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -26,8 +26,9 @@ def episode_seed(seed: int, episode: int) -> int:
 
 def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, resume: bool = False,
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
-          log_every: int = 10, tensorboard: bool = False) -> Dict[str, Any]:
-    """Trains for `episodes` episodes (counting those of a resumed run); writes output_dir/episodes.csv,
+          log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None) -> Dict[str, Any]:
+    """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
+    `max_env_steps` environment steps; writes output_dir/episodes.csv,
     output_dir/checkpoint.pt (every checkpoint_every episodes and at the end) and, with `tensorboard`, event files
     in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters."""
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -55,7 +56,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     started = time.monotonic() - counters["wall_time_s"]
     window_start, window_steps = time.monotonic(), 0
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
-    while counters["episodes"] < episodes:
+    while counters["episodes"] < episodes and (max_env_steps is None or counters["env_steps"] < max_env_steps):
         episode = counters["episodes"]
         clock = time.perf_counter()
         state, _ = env.reset(seed=episode_seed(seed, episode))
@@ -105,12 +106,14 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
         if events is not None:
             _log_scalars(events, row, counters["env_steps"])
-        if counters["episodes"] % log_every == 0 or counters["episodes"] == episodes:
+        last = counters["episodes"] == episodes or (max_env_steps is not None
+                                                    and counters["env_steps"] >= max_env_steps)
+        if counters["episodes"] % log_every == 0 or last:
             log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
                 f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
                 f"{steps_per_s:.0f} steps/s | P {row['map_confidence']:.2f}")
             window_start, window_steps = now, 0
-        if counters["episodes"] % checkpoint_every == 0 or counters["episodes"] == episodes:
+        if counters["episodes"] % checkpoint_every == 0 or last:
             agent.save(checkpoint, counters)
     if events is not None:
         events.close()

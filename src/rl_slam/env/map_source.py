@@ -11,13 +11,8 @@ from rl_slam.sim.world import World
 
 
 class MapSource:
-    """Interface: a live mapper (the ROS mapper's posterior) or a stand-in for fast, ROS-free training."""
-
-    def reset_episode(self, simulator: Simulator) -> None:
-        """A new episode started (the robot was teleported)."""
-
-    def update(self, simulator: Simulator) -> None:
-        """One step was executed."""
+    """What the reward needs of a map: occupied cells, the confidence P and the robot's pose. Through ROS the
+    mapper provides them (reward_server_node); without ROS, GroundTruthMap stands in for a converged mapper."""
 
     def occupied_cells(self) -> np.ndarray:
         """(N, 2) centres (m) of the cells the map holds occupied, in the frame of pose()."""

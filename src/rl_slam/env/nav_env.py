@@ -56,7 +56,6 @@ class NavEnv(gymnasium.Env):
         super().reset(seed=seed)
         options = options or {}
         episode = self.nav.reset(seed=seed, start=options.get("start"), goal=options.get("goal"))
-        self.map_source.reset_episode(self.simulator)
         self._last_velocity = np.zeros(2)
         return self._observation(), {"start": episode.start, "goal": episode.goal, "episode": episode.index}
 
@@ -65,7 +64,6 @@ class NavEnv(gymnasium.Env):
         command = action * self.action_scale
         result = self.nav.step(float(command[0]), float(command[1]))
         self._last_velocity = np.asarray(self.simulator.velocity)
-        self.map_source.update(self.simulator)
         pose = self.map_source.pose(self.simulator)
         distance, _ = goal_polar(pose, self.nav.episode.goal)
         occupied = occupied_cells_in_view(self.map_source.occupied_cells(), pose, self.reward_params)

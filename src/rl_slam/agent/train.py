@@ -159,8 +159,9 @@ def evaluate(env, agent: DDPGAgent, episodes: int, seed: int, max_steps: Optiona
     reached = [n for n, o in zip(actions_taken, outcomes) if o == 1]
     return {"episodes": episodes, "success_ratio": outcomes.count(1) / episodes,
             "collisions": outcomes.count(2), "timeouts": outcomes.count(3),
-            "actions_mean": float(np.mean(reached)) if reached else math.nan,
-            "actions_std": float(np.std(reached)) if reached else math.nan,
+            # Of the successful episodes, as the paper's tables; None (JSON null) when none succeeded.
+            "actions_mean": float(np.mean(reached)) if reached else None,
+            "actions_std": float(np.std(reached)) if reached else None,
             "linear_speed_mean": float(np.mean(linear)), "angular_speed_mean": float(np.mean(angular))}
 
 

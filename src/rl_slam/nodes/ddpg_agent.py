@@ -106,8 +106,9 @@ def main() -> None:
                "eval": evaluation, "actor": str(output_dir / "actor.pt"), "plots": [str(x) for x in plots],
                "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
     write_json(output_dir / "summary.json", summary)
-    rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, actions "
-                  "%.1f +- %.1f; %s", summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
-                  100 * evaluation["success_ratio"], evaluation["actions_mean"], evaluation["actions_std"],
-                  output_dir / "summary.json")
+    actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])
+               if evaluation["actions_mean"] is not None else "no success")
+    rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, %s; %s",
+                  summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
+                  100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
     rospy.signal_shutdown("training finished")

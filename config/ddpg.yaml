@@ -13,6 +13,13 @@ tau: 0.001
 init_final_layer: 0.003    # output layers uniform in [-3e-3, 3e-3]
 ou_theta: 0.15
 ou_sigma: 0.2
+# Not in the paper; off here (see README "Training" for what they change, measured):
+saturation_penalty: 0.0    # actor-loss penalty on head pre-activations beyond +-saturation_band
+saturation_band: 2.5
+twin_critics: false        # TD3 (Fujimoto et al. 2018): clipped double Q,
+target_noise: 0.0          #   target policy smoothing (std, clipped to +-target_noise_clip),
+target_noise_clip: 0.5
+policy_delay: 1            #   and actor/target updates every policy_delay critic updates
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)

@@ -27,8 +27,10 @@
     <param name="episode/max_steps" value="$(arg max_episode_steps)"/>
   </node>
 
+  <!-- One mapper thread: the learner keeps the other core (results are identical for any thread count). -->
   <include file="$(find rl_slam)/launch/mapper.launch">
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="threads" value="1"/>
   </include>
 
   <node pkg="rl_slam" type="reward_server_node" name="reward_server" output="log" required="true">

@@ -1,14 +1,16 @@
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 import torch
 
-from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.networks import Actor, Critic
 from rl_slam.agent.noise import OrnsteinUhlenbeckNoise
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.replay_buffer import ReplayBuffer
+from rl_slam.env.nav_env import observation_scale
 
 configure_torch()
 SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_starts=16)
@@ -37,6 +39,22 @@ def test_initialisation_bounds():
         assert layer.weight.abs().max() <= bound and layer.weight.abs().max() > 0.9 * bound
         assert layer.bias.abs().max() <= bound
     assert actor.head.weight.abs().max() <= 3e-3 and actor.head.bias.abs().max() <= 3e-3
+
+
+def test_networks_see_the_observation_divided_by_its_scale_and_keep_it_in_their_weights():
+    scale = observation_scale()
+    assert scale.shape == (44,) and scale[0] == 2.0 and scale[40] == 5.0 and scale[42] == 0.25
+    torch.manual_seed(0)
+    scaled = Actor(44, DDPGParams(hidden_units=16), scale)
+    torch.manual_seed(0)
+    plain = Actor(44, DDPGParams(hidden_units=16))
+    state = torch.rand(3, 44) * torch.as_tensor(scale)
+    assert torch.allclose(scaled(state), plain(state / torch.as_tensor(scale)))
+    exported = Actor(44, DDPGParams(hidden_units=16))
+    exported.load_state_dict(scaled.state_dict())  # an exported actor takes physical observations
+    assert torch.allclose(exported(state), scaled(state))
+    with pytest.raises(ValueError, match="positive"):
+        Actor(44, DDPGParams(hidden_units=16), np.zeros(44))
 
 
 def test_actions_are_scaled_and_clipped():
@@ -119,6 +137,35 @@ def test_checkpoint_round_trip_restores_everything(tmp_path):
     assert len(restored.buffer) == 200 and restored.updates == agent.updates
 
 
+def test_td3_options_delay_the_actor_and_checkpoint_the_twin_critic(tmp_path):
+    params = dataclasses.replace(SMALL, twin_critics=True, target_noise=0.2, policy_delay=2)
+    agent = DDPGAgent(44, params, seed=0)
+    fill(agent)
+    actor_before = [p.clone() for p in agent.actor.parameters()]
+    assert math.isnan(agent.update()["actor_loss"])  # critics only
+    assert all(torch.equal(a, b) for a, b in zip(actor_before, agent.actor.parameters()))
+    assert not math.isnan(agent.update()["actor_loss"])
+    assert not all(torch.equal(a, b) for a, b in zip(actor_before, agent.actor.parameters()))
+    agent.save(tmp_path / "ck.pt")
+    restored = DDPGAgent(44, params, seed=5)
+    restored.load(tmp_path / "ck.pt")
+    assert torch.equal(restored.twin_critic.head.weight, agent.twin_critic.head.weight)
+    assert agent.update()["critic_loss"] == restored.update()["critic_loss"]  # target noise restored too
+
+
+def test_saturation_penalty_pulls_saturated_heads_back():
+    def preactivation_after_updates(penalty):
+        agent = DDPGAgent(44, dataclasses.replace(SMALL, saturation_penalty=penalty, actor_lr=1e-2), seed=0)
+        fill(agent)
+        with torch.no_grad():
+            agent.actor.head.bias.fill_(8.0)  # both heads deep in saturation
+        for _ in range(50):
+            agent.update()
+        return agent.actor.preactivation(torch.as_tensor(agent.buffer.states[:50])).abs().mean().item()
+
+    assert preactivation_after_updates(1.0) < preactivation_after_updates(0.0) - 0.5
+
+
 def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
     agent = DDPGAgent(44, SMALL, seed=0)
     (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")
@@ -126,7 +173,7 @@ def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
         agent.load(tmp_path / "bad.pt")
     with pytest.raises(CheckpointError, match="no such checkpoint"):
         agent.load(tmp_path / "missing.pt")
-    torch.save({"format": 1, "state_dim": 10, "params": {"hidden_units": 32}}, tmp_path / "other.pt")
+    torch.save({"format": CHECKPOINT_FORMAT, "state_dim": 10, "params": {"hidden_units": 32}}, tmp_path / "other.pt")
     with pytest.raises(CheckpointError, match="does not fit"):
         agent.load(tmp_path / "other.pt")
 
@@ -136,7 +183,7 @@ def test_checkpoint_loading_never_runs_code(tmp_path):
         def __reduce__(self):
             return (exec, ("open(%r, 'w').write('pwned')" % str(tmp_path / "pwned"),))
 
-    torch.save({"format": 1, "payload": Payload()}, tmp_path / "evil.pt")
+    torch.save({"format": CHECKPOINT_FORMAT, "payload": Payload()}, tmp_path / "evil.pt")
     with pytest.raises(CheckpointError):
         DDPGAgent(44, SMALL, seed=0).load(tmp_path / "evil.pt")
     assert not (tmp_path / "pwned").exists()

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import copy
 import io
+import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, Optional, Union
+from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 import torch
@@ -18,7 +19,10 @@ from .noise import OrnsteinUhlenbeckNoise
 from .params import DDPGParams
 from .replay_buffer import ReplayBuffer
 
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2  # 2: networks carry their input scale
+_ACTION_LOW = torch.tensor([0.0, -1.0])
+_ACTION_HIGH = torch.tensor([1.0, 1.0])
+_TWIN_PARTS = ("twin_critic", "twin_critic_target", "twin_critic_optimizer")
 
 
 class CheckpointError(RuntimeError):
@@ -39,17 +43,26 @@ def _adam(parameters, lr: float, weight_decay: float = 0.0) -> torch.optim.Adam:
 
 
 class DDPGAgent:
-    def __init__(self, state_dim: int, params: DDPGParams, seed: int = 0) -> None:
+    def __init__(self, state_dim: int, params: DDPGParams, seed: int = 0,
+                 observation_scale: Optional[Sequence[float]] = None) -> None:
+        """observation_scale: what each state component is divided by before the networks (e.g.
+        rl_slam.env.nav_env.observation_scale()); None: ones."""
         self.params = params
         self.state_dim = state_dim
         torch.manual_seed(seed)
         self.rng = np.random.default_rng(seed)
-        self.actor = Actor(state_dim, params)
-        self.critic = Critic(state_dim, params)
+        self.target_noise_rng = torch.Generator().manual_seed(seed)
+        self.actor = Actor(state_dim, params, observation_scale)
+        self.critic = Critic(state_dim, params, observation_scale)
         self.actor_target = copy.deepcopy(self.actor).requires_grad_(False)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         self.actor_optimizer = _adam(self.actor.parameters(), params.actor_lr)
         self.critic_optimizer = _adam(self.critic.parameters(), params.critic_lr, params.critic_weight_decay)
+        if params.twin_critics:
+            self.twin_critic = Critic(state_dim, params, observation_scale)
+            self.twin_critic_target = copy.deepcopy(self.twin_critic).requires_grad_(False)
+            self.twin_critic_optimizer = _adam(self.twin_critic.parameters(), params.critic_lr,
+                                               params.critic_weight_decay)
         self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
         self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
         self.updates = 0
@@ -75,18 +88,36 @@ class DDPGAgent:
     # --- learning -------------------------------------------------------------------------------------------
 
     def update(self, batch: Optional[Dict[str, np.ndarray]] = None) -> Dict[str, float]:
-        """One gradient step of critic and actor, then a soft target update."""
+        """One gradient step of the critic(s); every policy_delay-th call also one of the actor, then a soft
+        update of the targets (every call with the paper's policy_delay of 1)."""
         if batch is None:
             batch = self.buffer.sample(self.params.batch_size)
         states = torch.as_tensor(batch["states"])
-        critic_loss, q = self._critic_loss(batch)
+        actions = torch.as_tensor(batch["actions"])
+        target_q = self._target_q(batch)
+        q = self.critic(states, actions)
+        critic_loss = nn.functional.mse_loss(q, target_q)
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optimizer.step()
+        if self.params.twin_critics:
+            twin_loss = nn.functional.mse_loss(self.twin_critic(states, actions), target_q)
+            self.twin_critic_optimizer.zero_grad(set_to_none=True)
+            twin_loss.backward()
+            self.twin_critic_optimizer.step()
+        self.updates += 1
+        if self.updates % self.params.policy_delay:
+            return {"critic_loss": critic_loss.item(), "actor_loss": math.nan, "q_mean": q.detach().mean().item()}
 
         for p in self.critic.parameters():
             p.requires_grad_(False)
-        actor_loss = -self.critic(states, self.actor(states)).mean()
+        raw = self.actor.preactivation(states)
+        actor_loss = -self.critic(states, self.actor.squash(raw)).mean()
+        if self.params.saturation_penalty > 0:
+            # Keeps the heads out of the flat ends of sigmoid and tanh, where the critic's gradient no longer moves
+            # them (before the critic has learned, its first gradients push every state into one saturated corner).
+            excess = torch.relu(raw.abs() - self.params.saturation_band)
+            actor_loss = actor_loss + self.params.saturation_penalty * (excess ** 2).mean()
         self.actor_optimizer.zero_grad(set_to_none=True)
         actor_loss.backward()
         self.actor_optimizer.step()
@@ -94,26 +125,40 @@ class DDPGAgent:
             p.requires_grad_(True)
 
         with torch.no_grad():
-            for online, target in ((self.actor, self.actor_target), (self.critic, self.critic_target)):
+            for online, target in self._target_pairs():
                 for p, tp in zip(online.parameters(), target.parameters()):
                     tp.lerp_(p, self.params.tau)
-        self.updates += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
 
-    def critic_loss(self, batch: Dict[str, np.ndarray]) -> float:
-        """The TD loss of the critic on a batch, without learning from it."""
-        with torch.no_grad():
-            return self._critic_loss(batch)[0].item()
+    def _target_pairs(self):
+        pairs = [(self.actor, self.actor_target), (self.critic, self.critic_target)]
+        if self.params.twin_critics:
+            pairs.append((self.twin_critic, self.twin_critic_target))
+        return pairs
 
-    def _critic_loss(self, batch: Dict[str, np.ndarray]):
+    def _target_q(self, batch: Dict[str, np.ndarray]) -> torch.Tensor:
+        """r + gamma * Q'(s', pi'(s')) for non-terminal s'; with twin critics the smaller of the two target
+        critics, and with target_noise a clipped Gaussian on pi'(s') (TD3, Fujimoto et al. 2018)."""
         rewards = torch.as_tensor(batch["rewards"])
         next_states = torch.as_tensor(batch["next_states"])
         not_terminal = 1.0 - torch.as_tensor(batch["terminals"])
         with torch.no_grad():
-            target_q = rewards + self.params.gamma * not_terminal * self.critic_target(
-                next_states, self.actor_target(next_states))
-        q = self.critic(torch.as_tensor(batch["states"]), torch.as_tensor(batch["actions"]))
-        return nn.functional.mse_loss(q, target_q), q
+            next_actions = self.actor_target(next_states)
+            if self.params.target_noise > 0:
+                noise = (torch.randn(next_actions.shape, generator=self.target_noise_rng)
+                         * self.params.target_noise).clamp(
+                    -self.params.target_noise_clip, self.params.target_noise_clip)
+                next_actions = torch.max(torch.min(next_actions + noise, _ACTION_HIGH), _ACTION_LOW)
+            next_q = self.critic_target(next_states, next_actions)
+            if self.params.twin_critics:
+                next_q = torch.min(next_q, self.twin_critic_target(next_states, next_actions))
+            return rewards + self.params.gamma * not_terminal * next_q
+
+    def critic_loss(self, batch: Dict[str, np.ndarray]) -> float:
+        """The TD loss of the critic on a batch, without learning from it."""
+        with torch.no_grad():
+            q = self.critic(torch.as_tensor(batch["states"]), torch.as_tensor(batch["actions"]))
+            return nn.functional.mse_loss(q, self._target_q(batch)).item()
 
     # --- checkpoints ----------------------------------------------------------------------------------------
 
@@ -126,10 +171,12 @@ class DDPGAgent:
             "actor_target": self.actor_target.state_dict(), "critic_target": self.critic_target.state_dict(),
             "actor_optimizer": self.actor_optimizer.state_dict(),
             "critic_optimizer": self.critic_optimizer.state_dict(),
+            **({name: getattr(self, name).state_dict() for name in _TWIN_PARTS} if self.params.twin_critics else {}),
             "buffer": {k: torch.from_numpy(np.asarray(v)) for k, v in self.buffer.state_dict().items()},
             "noise": torch.from_numpy(self.noise.state),
             "rng": self.rng.bit_generator.state,  # plain dict of str and int: allowed by weights_only
             "torch_rng": torch.get_rng_state(),
+            "target_noise_rng": self.target_noise_rng.get_state(),
             "updates": self.updates,
             "counters": dict(counters or {}),
         }
@@ -145,12 +192,14 @@ class DDPGAgent:
             raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim, "
                                   f"{state['params'].get('hidden_units')}-unit agent does not fit this one")
         try:
-            for name in ("actor", "critic", "actor_target", "critic_target", "actor_optimizer", "critic_optimizer"):
+            names = ("actor", "critic", "actor_target", "critic_target", "actor_optimizer", "critic_optimizer")
+            for name in names + (_TWIN_PARTS if self.params.twin_critics else ()):
                 getattr(self, name).load_state_dict(state[name])
             self.buffer.load_state_dict({k: v.numpy() for k, v in state["buffer"].items()})
             self.noise.state = state["noise"].numpy().copy()
             self.rng.bit_generator.state = state["rng"]
             torch.set_rng_state(state["torch_rng"])
+            self.target_noise_rng.set_state(state["target_noise_rng"])
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"{path}: incompatible checkpoint: {exc}") from None
         self.updates = int(state["updates"])

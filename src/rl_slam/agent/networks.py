@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Optional, Sequence
 
 import torch
 from torch import nn
@@ -21,14 +22,25 @@ def _init_output(layer: nn.Linear, bound: float) -> None:
     nn.init.uniform_(layer.bias, -bound, bound)
 
 
+def _input_scale(state_dim: int, observation_scale: Optional[Sequence[float]]) -> torch.Tensor:
+    scale = torch.ones(state_dim) if observation_scale is None else torch.as_tensor(observation_scale,
+                                                                                   dtype=torch.float32)
+    if scale.shape != (state_dim,) or not bool(torch.all(scale > 0)):
+        raise ValueError(f"observation_scale must hold {state_dim} positive numbers")
+    return scale
+
+
 class Actor(nn.Module):
     """state -> normalised action: linear in [0, 1] (sigmoid), angular in [-1, 1] (tanh).
 
-    `scale` maps it to actuator units (m/s, rad/s); the critic and the noise work on the normalised action.
+    The state is divided by `observation_scale` first (inputs of order 1; part of the saved weights, so an exported
+    actor takes the physical observation). `scale` maps the action to actuator units (m/s, rad/s); the critic and
+    the noise work on the normalised action.
     """
 
-    def __init__(self, state_dim: int, params: DDPGParams) -> None:
+    def __init__(self, state_dim: int, params: DDPGParams, observation_scale: Optional[Sequence[float]] = None) -> None:
         super().__init__()
+        self.register_buffer("input_scale", _input_scale(state_dim, observation_scale))
         layers = []
         width = state_dim
         for _ in range(params.hidden_layers):
@@ -42,15 +54,24 @@ class Actor(nn.Module):
         self.register_buffer("scale", torch.tensor([params.max_linear_speed, params.max_angular_speed]))
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
-        raw = self.head(self.body(state))
+        return self.squash(self.preactivation(state))
+
+    def preactivation(self, state: torch.Tensor) -> torch.Tensor:
+        """The heads' inputs, before sigmoid and tanh."""
+        return self.head(self.body(state / self.input_scale))
+
+    @staticmethod
+    def squash(raw: torch.Tensor) -> torch.Tensor:
         return torch.stack([torch.sigmoid(raw[..., 0]), torch.tanh(raw[..., 1])], dim=-1)
 
 
 class Critic(nn.Module):
     """(state, normalised action) -> Q. The action joins at the second hidden layer."""
 
-    def __init__(self, state_dim: int, params: DDPGParams, action_dim: int = 2) -> None:
+    def __init__(self, state_dim: int, params: DDPGParams, observation_scale: Optional[Sequence[float]] = None,
+                 action_dim: int = 2) -> None:
         super().__init__()
+        self.register_buffer("input_scale", _input_scale(state_dim, observation_scale))
         self.first = nn.Linear(state_dim, params.hidden_units)
         _init_hidden(self.first)
         rest = []
@@ -65,5 +86,5 @@ class Critic(nn.Module):
         _init_output(self.head, params.init_final_layer)
 
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        hidden = torch.relu(self.first(state))
+        hidden = torch.relu(self.first(state / self.input_scale))
         return self.head(self.rest(torch.cat([hidden, action], dim=-1))).squeeze(-1)

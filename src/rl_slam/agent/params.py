@@ -32,6 +32,19 @@ class DDPGParams:
     ou_theta: float = 0.15
     ou_sigma: float = 0.2
     """Ornstein-Uhlenbeck exploration noise, added to the actor's normalised output ([0, 1] and [-1, 1])."""
+    saturation_penalty: float = 0.0
+    """Weight of an actor-loss penalty on the heads' pre-activations beyond +-saturation_band (0: the paper's actor
+    loss, which saturates here; see config/ddpg.yaml)."""
+    saturation_band: float = 2.5
+    """|pre-activation| allowed without penalty: sigmoid 0.076-0.924 and tanh +-0.987 of the range."""
+    twin_critics: bool = False
+    """TD3's clipped double Q: two critics, targets from the smaller (False: the paper's single critic)."""
+    target_noise: float = 0.0
+    """TD3's target policy smoothing: std of the Gaussian added to pi'(s') in the critic's target (0: none)."""
+    target_noise_clip: float = 0.5
+    """That noise is clipped to +-this."""
+    policy_delay: int = 1
+    """The actor and the targets are updated every policy_delay-th critic update (the paper: 1; TD3: 2)."""
     replay_size: int = 100_000
     batch_size: int = 64
     learning_starts: int = 1000
@@ -46,7 +59,10 @@ class DDPGParams:
                 raise ValueError(f"{name} must be a positive number, got {value}")
         if not 0 < self.tau <= 1 or not 0 < self.gamma <= 1:
             raise ValueError("tau and gamma must lie in (0, 1]")
-        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size"):
+        for name in ("saturation_penalty", "saturation_band", "target_noise", "target_noise_clip"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")
+        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.batch_size > self.replay_size:

@@ -7,6 +7,7 @@ import json
 import math
 import time
 from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Deque, Dict, Optional
 
@@ -30,15 +31,23 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
     output_dir/checkpoint.pt (every checkpoint_every episodes and at the end) and, with `tensorboard`, event files
-    in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters."""
+    in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters.
+
+    The DDPG update of each step runs on a worker thread while the environment executes the step's action (the
+    simulator, mapper and reward server of a ROS stack then work on the other core); the update samples the
+    buffer before the new transition is added, so a run is as repeatable as a sequential one."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed,
-                                "time_s": {"environment": 0.0, "policy": 0.0, "learner": 0.0}}
+                                "time_s": {"environment": 0.0, "policy": 0.0, "learner": 0.0,
+                                           "learner_wait": 0.0}}
     if resume and checkpoint.exists():
         counters.update(agent.load(checkpoint))
         log(f"resumed from {checkpoint}: episode {counters['episodes']}, {counters['env_steps']} steps")
-    timing = counters["time_s"]  # seconds in env.reset/step (simulator, mapper, reward, messaging), act, update
+    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
+    # the environment), and waiting for an update still running when the environment was done.
+    timing = counters["time_s"]
+    timing.setdefault("learner_wait", 0.0)
     csv_path = output_dir / "episodes.csv"
     rows = _read_rows(csv_path)[: counters["episodes"]] if resume else []
     with csv_path.open("w", newline="") as stream:
@@ -56,38 +65,40 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     started = time.monotonic() - counters["wall_time_s"]
     window_start, window_steps = time.monotonic(), 0
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
+    learner = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ddpg_update")
     while counters["episodes"] < episodes and (max_env_steps is None or counters["env_steps"] < max_env_steps):
         episode = counters["episodes"]
         clock = time.perf_counter()
         state, _ = env.reset(seed=episode_seed(seed, episode))
+        timing["environment"] += time.perf_counter() - clock
         agent.noise.reset()
         episode_return, steps, info = 0.0, 0, {}
         done = False
         while not done:
-            now = time.perf_counter()
-            timing["environment"] += now - clock
+            clock = time.perf_counter()
             if counters["env_steps"] < params.learning_starts:
                 action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
             else:
                 action = agent.act(state, explore=True)
+            now = time.perf_counter()
+            timing["policy"] += now - clock
+            update = None
+            if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
+                update = learner.submit(_timed_updates, agent, params.updates_per_step)
             clock = time.perf_counter()
-            timing["policy"] += clock - now
             next_state, reward, terminated, truncated, info = env.step(action)
             now = time.perf_counter()
             timing["environment"] += now - clock
-            clock = now
+            if update is not None:
+                losses, busy = update.result()
+                timing["learner"] += busy
+                timing["learner_wait"] += time.perf_counter() - now
             agent.buffer.add(state, action, reward, next_state, terminated)
             state = next_state
             episode_return += reward
             steps += 1
             counters["env_steps"] += 1
             window_steps += 1
-            if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
-                for _ in range(params.updates_per_step):
-                    losses = agent.update()
-                now = time.perf_counter()
-                timing["learner"] += now - clock
-                clock = now
             done = terminated or truncated
         outcome = int(info["outcome"])
         outcomes.append(outcome)
@@ -115,9 +126,17 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             window_start, window_steps = now, 0
         if counters["episodes"] % checkpoint_every == 0 or last:
             agent.save(checkpoint, counters)
+    learner.shutdown()
     if events is not None:
         events.close()
     return counters
+
+
+def _timed_updates(agent: DDPGAgent, count: int):
+    started = time.perf_counter()
+    for _ in range(count):
+        losses = agent.update()
+    return losses, time.perf_counter() - started
 
 
 def _log_scalars(writer, row: Dict[str, Any], step: int) -> None:

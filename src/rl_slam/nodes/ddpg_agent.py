@@ -16,10 +16,11 @@ from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import evaluate, train, write_json
-from rl_slam.env.nav_env import NavEnv
+from rl_slam.env.nav_env import NavEnv, observation_scale
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
+from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
@@ -79,7 +80,8 @@ def main() -> None:
         except rospy.ROSException:
             rospy.logwarn("ddpg_agent: no mapper/reset service: the map is not reset")
 
-    agent = DDPGAgent(44, ddpg, seed=p.seed)
+    agent = DDPGAgent(44, ddpg, seed=p.seed,
+                      observation_scale=observation_scale(AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
     try:
         env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,

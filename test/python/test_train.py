@@ -49,14 +49,3 @@ def test_resumed_run_equals_an_uninterrupted_one(tmp_path):
 def test_same_seed_same_run(tmp_path):
     assert strip_timing(run(tmp_path / "a", 3)[1]) == strip_timing(run(tmp_path / "b", 3)[1])
     assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])
-
-
-def test_evaluation_counts_every_episode_and_reports_actions_of_successes_only():
-    from rl_slam.agent.train import evaluate
-
-    env = NavEnv(load_world("Env-2"), episode=EpisodeParams(max_steps=20), seed=0)
-    summary = evaluate(env, DDPGAgent(44, PARAMS, seed=0), 6, seed=3)
-    env.close()
-    reached = round(summary["success_ratio"] * 6)
-    assert reached + summary["collisions"] + summary["timeouts"] == 6
-    assert (summary["actions_mean"] is None) == (reached == 0)

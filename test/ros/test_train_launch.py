@@ -50,8 +50,10 @@ class TrainLaunchTest(unittest.TestCase):
         for key in ("wall_time_s", "env_steps", "episodes", "steps_per_s", "time_breakdown", "seed", "reward",
                     "world"):
             self.assertIn(key, summary)
-        for key in ("success_ratio", "actions_mean", "actions_std"):
+        for key in ("success_ratio", "actions_mean", "actions_std", "collisions", "timeouts"):
             self.assertIn(key, summary["eval"])
+        self.assertEqual(summary["eval"]["episodes"], 3)  # the first 3 pairs of worlds/targets/Env-1.yaml
+        self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)
         self.assertEqual(summary["reward"], "slam")
         first_rows = rows(output_dir)

@@ -11,8 +11,6 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Deque, Dict, Optional
 
-import numpy as np
-
 from .ddpg import DDPGAgent
 
 EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
@@ -156,32 +154,6 @@ def _read_rows(path: Path):
         return []
     with path.open() as stream:
         return list(csv.DictReader(stream))
-
-
-def evaluate(env, agent: DDPGAgent, episodes: int, seed: int, max_steps: Optional[int] = None) -> Dict[str, Any]:
-    """The deterministic policy (no noise) on `episodes` seeded episodes: success ratio, actions mean and std."""
-    outcomes, actions_taken, linear, angular = [], [], [], []
-    for episode in range(episodes):
-        state, _ = env.reset(seed=episode_seed(seed, episode))
-        done, steps, info = False, 0, {}
-        while not done:
-            action = agent.act(state, explore=False)
-            velocity = agent.to_velocity(action)
-            linear.append(velocity[0])
-            angular.append(velocity[1])
-            state, _, terminated, truncated, info = env.step(action)
-            steps += 1
-            done = terminated or truncated or (max_steps is not None and steps >= max_steps)
-        outcome = int(info["outcome"]) if terminated or truncated else 3
-        outcomes.append(outcome)
-        actions_taken.append(steps)
-    reached = [n for n, o in zip(actions_taken, outcomes) if o == 1]
-    return {"episodes": episodes, "success_ratio": outcomes.count(1) / episodes,
-            "collisions": outcomes.count(2), "timeouts": outcomes.count(3),
-            # Of the successful episodes, as the paper's tables; None (JSON null) when none succeeded.
-            "actions_mean": float(np.mean(reached)) if reached else None,
-            "actions_std": float(np.std(reached)) if reached else None,
-            "linear_speed_mean": float(np.mean(linear)), "angular_speed_mean": float(np.mean(angular))}
 
 
 def write_json(path: Path, data: Dict[str, Any]) -> None:

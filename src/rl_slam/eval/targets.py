@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
@@ -177,11 +178,20 @@ def load_targets(path: Union[str, Path], world: World, robot_radius: Optional[fl
     return TargetList(world.name, radius, seed, tuple(pairs), sequence)
 
 
+def user_targets_dir() -> Path:
+    """Where target lists of worlds that ship none are stored: $ROS_HOME/rl_slam/targets (ROS_HOME: ~/.ros)."""
+    return Path(os.environ.get("ROS_HOME", Path.home() / ".ros")) / "rl_slam" / "targets"
+
+
 def targets_for(world: World, robot: RobotModel, path: Optional[Union[str, Path]] = None) -> TargetList:
-    """The evaluation targets of `world`: loaded from `path` (default worlds/targets/<world name>.yaml) and checked
-    for `robot`, or, if the file does not exist, 100 pairs and a 5-goal sequence drawn with DEFAULT_SEED and
-    written there, so that every later evaluation uses the same ones."""
-    path = TARGETS_DIR / f"{world.name}.yaml" if path is None else Path(path)
+    """The evaluation targets of `world`, checked for `robot`: loaded from `path`, else from the shipped
+    worlds/targets/<world name>.yaml, else from user_targets_dir(); where that file does not exist yet, 100 pairs
+    and a 5-goal sequence are drawn with DEFAULT_SEED and written there, so that every later evaluation of the
+    world uses the same ones."""
+    if path is None:
+        shipped = TARGETS_DIR / f"{world.name}.yaml"
+        path = shipped if shipped.exists() else user_targets_dir() / f"{world.name}.yaml"
+    path = Path(path)
     if path.exists():
         return load_targets(path, world, robot.radius)
     targets = draw_targets(world, robot.radius, seed=DEFAULT_SEED)

@@ -3,6 +3,7 @@ and writes OUTPUT_DIR/{episodes.csv, checkpoint.pt, actor.pt, summary.json, *.pn
 
 from __future__ import annotations
 
+import dataclasses
 import platform
 import subprocess
 from dataclasses import dataclass
@@ -15,8 +16,10 @@ from std_srvs.srv import Trigger
 from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
-from rl_slam.agent.train import evaluate, train, write_json
+from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir
+from rl_slam.eval.targets import targets_for
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
@@ -41,10 +44,11 @@ class AgentNodeParams:
     checkpoint_every: int = 100
     """Episodes between checkpoints (and one at the end)."""
     eval_episodes: int = 100
-    """Seeded targets of the final map-less evaluation."""
+    """Pairs of the world's target list (worlds/targets/) in the final map-less evaluation."""
     eval_max_steps: int = 300
     """Actions per evaluation episode (the paper's 300)."""
-    eval_seed: int = 1000
+    eval_seed: int = 0
+    """Sensor and odometry noise of evaluation episode i: seed eval_seed + i."""
     reset_mapper: bool = True
     """Call mapper/reset before training, so that every run maps its world from scratch."""
 
@@ -94,10 +98,15 @@ def main() -> None:
     plots = write_training_plots(output_dir / "episodes.csv", output_dir,
                                  f"{world_name}, {'shaped' if shaped else 'standard'} reward, seed {p.seed}")
 
-    # Map-less evaluation on the ROS-free simulator core: the policy sees only laser, goal and last action.
-    eval_env = NavEnv(load_world(world_name), get_robot(robot_name), RewardParams(shaped=shaped),
-                      EpisodeParams(max_steps=p.eval_max_steps), seed=p.eval_seed)
-    evaluation = evaluate(eval_env, agent, p.eval_episodes, seed=p.eval_seed)
+    # Map-less evaluation on the ROS-free simulator core, on the world's fixed target list (the one
+    # `rosrun rl_slam evaluate` and the baseline use): the policy sees only laser, goal and last action.
+    world, robot = load_world(world_name), get_robot(robot_name)
+    targets = targets_for(world, robot)
+    targets = dataclasses.replace(targets, pairs=targets.pairs[:p.eval_episodes])
+    eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
+                      seed=p.eval_seed)
+    evaluation = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, output_dir / "eval", p.eval_max_steps,
+                                 p.eval_seed)
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
                "episodes": counters["episodes"],

@@ -88,6 +88,8 @@ catkin_install_python(PROGRAMS
   scripts/ddpg_agent_node
   scripts/demo_driver_node
   scripts/evaluate
+  scripts/evaluate_node
+  scripts/move_base_server_node
   scripts/render_worlds
   scripts/reward_landscape
   scripts/reward_server_node
@@ -116,6 +118,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/mapper_node.test)
   # train.launch with a tiny budget: CSV, checkpoint, plots, summary; then a resumed run.
   add_rostest(test/ros/train_launch.test)
+  # evaluate.launch: the baseline through the move_base action on a few Env-2 targets; a goal cancelled mid-way.
+  add_rostest(test/ros/evaluate_launch.test)
   # ROS-free Python cores (simulator; later reward and agent): pytest, no roscore.
   set(pytest_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml)
   catkin_run_tests_target("pytest" "python" "pytest-python.xml"

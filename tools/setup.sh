@@ -39,6 +39,7 @@ apt_packages=(
   ros-geometry-msgs python3-geometry-msgs ros-sensor-msgs python3-sensor-msgs
   ros-nav-msgs python3-nav-msgs ros-visualization-msgs python3-visualization-msgs
   ros-rosgraph-msgs python3-rosgraph-msgs ros-tf2-msgs python3-tf2-msgs
+  python3-actionlib python3-actionlib-msgs python3-move-base-msgs
   python3-numpy python3-yaml python3-venv python3-dev python3-pip
 )
 apt_stamp="$stamp_dir/apt-$(printf '%s\n' "${apt_packages[@]}" | sha1sum | cut -c1-12)"

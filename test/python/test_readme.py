@@ -19,6 +19,8 @@ PARAMETER_CLASSES = [
     ("src/rl_slam/reward/params.py", "RewardParams", "~reward/"),
     ("src/rl_slam/nodes/reward_server.py", "RewardServerParams", "~"),
     ("src/rl_slam/nodes/ddpg_agent.py", "AgentNodeParams", "~"),
+    ("src/rl_slam/nodes/move_base_server.py", "MoveBaseServerParams", "~"),
+    ("src/rl_slam/nodes/evaluator.py", "EvaluatorParams", "~"),
 ]
 
 

@@ -21,6 +21,7 @@ from rl_slam.sim.odometry import Pose2D
 from rl_slam.sim.robot import RobotModel
 from rl_slam.sim.world import World
 
+from .goal_execution import trajectory_metrics
 from .metrics import EpisodeRecord, summarise, write_episodes_csv
 from .targets import TargetList
 
@@ -38,6 +39,32 @@ class ActorPolicy:
 
     def act(self, observation: np.ndarray, env: Any) -> np.ndarray:
         return self.agent.act(observation, explore=False)
+
+
+def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None) -> Any:
+    """A DDPGAgent with the actor of an exported actor.pt (with the DDPG parameter file it was trained with) or of a
+    training checkpoint.pt (which carries its parameters); raises ValueError for any file training did not write."""
+    import torch  # only policies need it: the baseline runs without
+
+    from rl_slam.agent.ddpg import DDPGAgent
+    from rl_slam.agent.params import load_params
+    from rl_slam.env.nav_env import observation_scale
+    from rl_slam.sim.lidar import AGENT_LIDAR
+
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+        if isinstance(state, dict) and "actor" in state and "params" in state:  # a checkpoint
+            params, state = load_params(None, **state["params"]), state["actor"]
+        else:
+            params = load_params(config)
+        agent = DDPGAgent(44, params, observation_scale=observation_scale(
+            AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
+        agent.actor.load_state_dict(state)
+    except Exception as exc:  # any failure to read or fit the file means the same to the user
+        reason = str(exc).strip().split(". ")[0][:120]
+        raise ValueError(f"{path}: not an actor or checkpoint written by training "
+                         f"({type(exc).__name__}{': ' + reason if reason else ''})") from None
+    return agent
 
 
 class BaselinePolicy:
@@ -85,12 +112,9 @@ def run_episodes(env: Any, policy: Any, targets: TargetList, max_actions: int = 
             if terminated or truncated:
                 outcome = _OUTCOME_NAMES.get(info["outcome"], "timed_out")
                 break
-        xy = np.array([p[:2] for p in poses])
-        records.append(EpisodeRecord(
-            index=index, outcome=outcome, actions=actions,
-            path_length_m=float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum()),
-            time_s=actions * env.simulator.control_period,
-            min_clearance_m=float(world.signed_distance(xy).min() - radius)))
+        path_length, min_clearance = trajectory_metrics(world, radius, np.array([p[:2] for p in poses]))
+        records.append(EpisodeRecord(index=index, outcome=outcome, actions=actions, path_length_m=path_length,
+                                     time_s=actions * env.simulator.control_period, min_clearance_m=min_clearance))
     return records
 
 

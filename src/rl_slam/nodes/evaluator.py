@@ -1,0 +1,238 @@
+"""evaluate_node: evaluates whatever planner serves the move_base action (move_base_msgs/MoveBaseAction) on a world's
+fixed target list, through sim_bridge_node, and writes OUTPUT_DIR/episodes.csv and OUTPUT_DIR/summary.json as
+`rosrun rl_slam evaluate` does (same records, same summarise()).
+
+For each pair: sim_bridge/reset_episode with the pair's start and goal (and seed + i, as the ROS-free evaluator
+reseeds episode i), the goal to `move_base` stamped with the episode's first step, then a wait (wall clock) for the
+action's end or the bridge's end of the episode, whichever comes first. The bridge judges on the true pose: its
+episode status gives the outcome (reached, collided, timed out) and the number of actions (steps); a goal that ends
+while the bridge's episode still runs (the planner gave up, or the wall-clock limit cancelled it) counts as timed
+out. In realtime mode (for the real move_base) steps are control periods from the reset on, those before the
+planner's first command included. Path length and minimum clearance come from sim_bridge/ground_truth (NaN where the
+bridge published none).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Tuple
+
+import actionlib
+import numpy as np
+import rospy
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Point, Pose2D
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import Odometry
+
+from rl_slam.eval.goal_execution import episode_outcome, trajectory_metrics
+from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
+from rl_slam.eval.targets import TargetList, TargetPair, targets_for
+from rl_slam.msg import EpisodeStatus
+from rl_slam.nodes import ros_params
+from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.robot import RobotModel, get_robot
+from rl_slam.sim.world import World, load_world
+from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
+
+GRACE_S = 2.0
+"""Wall-clock seconds to wait for messages that are already on their way: the episode's first status after a
+reset, the bridge's final status after the action's result, the goal's result after a cancel."""
+
+
+@dataclass(frozen=True)
+class EvaluatorParams:
+    episodes: int = 100
+    """First N pairs of the world's target list."""
+    output_dir: str = "~/.ros/rl_slam/evaluate"
+    """Where episodes.csv and summary.json go."""
+    seed: int = 0
+    """Episode i resets the bridge with seed + i (its sensor and odometry noise), as `rosrun rl_slam evaluate`."""
+    targets: str = ""
+    """Target list file; empty: the world's (worlds/targets/<world>.yaml, else drawn once and stored)."""
+    planner: str = "move_base"
+    """Name of the planner under test, written into summary.json."""
+    episode_timeout: float = 120.0
+    """Wall-clock seconds per episode; past them the goal is cancelled and the episode counts as timed out."""
+    server_timeout: float = 60.0
+    """Wall-clock seconds to wait for the bridge's reset service and the move_base action server."""
+
+
+class EvaluationError(RuntimeError):
+    """Something that stops the evaluation: no server, a refused reset, a bridge that stopped publishing."""
+
+
+class EvaluatorNode:
+    def __init__(self, params: EvaluatorParams, world: World, robot: RobotModel) -> None:
+        self.params = params
+        self.world = world
+        self.robot = robot
+        self.world_frame = rospy.get_param("sim_bridge/world_frame", "map")
+        self.control_period = float(rospy.get_param("sim_bridge/control_period", 0.1))
+        self._lock = threading.Condition()
+        # Statuses by episode index: the first (step 0, right after the reset), the latest, and the first one with
+        # an outcome. Kept by index because the first may arrive before reset_episode's answer names the episode.
+        self._first: Dict[int, EpisodeStatus] = {}
+        self._latest: Dict[int, EpisodeStatus] = {}
+        self._final: Dict[int, EpisodeStatus] = {}
+        self._truth_xy: Dict[int, Tuple[float, float]] = {}  # true (x, y) by stamp (ns) since the last episode
+        # Unbounded queues: a status or pose dropped while this node is starved of CPU would change a record.
+        rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, self._on_status, queue_size=None,
+                         tcp_nodelay=True)
+        self._truth = rospy.Subscriber("sim_bridge/ground_truth", Odometry, self._on_truth, queue_size=None,
+                                       tcp_nodelay=True)
+        self._connect()
+
+    def _connect(self) -> None:
+        try:
+            rospy.wait_for_service("sim_bridge/reset_episode", timeout=self.params.server_timeout)
+        except rospy.ROSException:
+            raise EvaluationError(f"no sim_bridge/reset_episode service within {self.params.server_timeout:.0f} s")
+        self._reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
+        self._client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        # wait_for_server's own timeout runs on simulated time, which in lockstep stands still: bound it on the wall.
+        waiter = threading.Thread(target=self._client.wait_for_server, daemon=True)
+        waiter.start()
+        waiter.join(self.params.server_timeout)
+        if waiter.is_alive():
+            raise EvaluationError(f"no move_base action server within {self.params.server_timeout:.0f} s")
+
+    def _on_status(self, msg: EpisodeStatus) -> None:
+        with self._lock:
+            if msg.step == 0:
+                self._first.setdefault(msg.episode, msg)
+            if msg.outcome != Outcome.RUNNING:
+                self._final.setdefault(msg.episode, msg)
+            self._latest[msg.episode] = msg
+            self._lock.notify_all()
+
+    def _on_truth(self, msg: Odometry) -> None:
+        with self._lock:
+            self._truth_xy[msg.header.stamp.to_nsec()] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
+
+    def _wait(self, predicate, timeout: float) -> bool:
+        """Waits on the wall clock (lockstep time waits for the planner) until predicate() holds, under the lock."""
+        deadline = time.monotonic() + timeout
+        with self._lock:
+            while not predicate():
+                remaining = deadline - time.monotonic()
+                if rospy.is_shutdown():
+                    raise EvaluationError("ROS shut down")
+                if remaining <= 0:
+                    return False
+                self._lock.wait(min(remaining, 0.1))
+        return True
+
+    # --- episodes -------------------------------------------------------------------------------------------
+
+    def run(self, targets: TargetList) -> List[EpisodeRecord]:
+        records: List[EpisodeRecord] = []
+        started = time.monotonic()
+        for index, pair in enumerate(targets.pairs):
+            records.append(self.run_episode(index, pair))
+            if (index + 1) % 10 == 0 or index + 1 == len(targets.pairs):
+                summary = summarise(records)
+                rospy.loginfo("evaluator: %d/%d episodes, success %.0f %%, %d collisions, %d time-outs, %.0f s",
+                              len(records), len(targets.pairs), 100 * summary["success_ratio"],
+                              summary["collisions"], summary["timeouts"], time.monotonic() - started)
+        return records
+
+    def run_episode(self, index: int, pair: TargetPair) -> EpisodeRecord:
+        request = ResetEpisodeRequest(reseed=True, seed=self.params.seed + index, set_start=True,
+                                      start=Pose2D(*pair.start), set_goal=True,
+                                      goal=Point(pair.goal[0], pair.goal[1], 0.0))
+        response = self._reset(request)
+        if not response.success:
+            raise EvaluationError(f"episode {index}: sim_bridge/reset_episode refused the pair: {response.message}")
+        episode = response.episode
+        if not self._wait(lambda: episode in self._first, GRACE_S):
+            raise EvaluationError(f"episode {index}: no episode status from the bridge after the reset")
+        first_stamp = self._first[episode].header.stamp
+
+        goal = MoveBaseGoal()
+        goal.target_pose.header.frame_id = self.world_frame
+        goal.target_pose.header.stamp = first_stamp  # the server uses no observation older than the reset
+        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = pair.goal
+        goal.target_pose.pose.orientation.w = 1.0
+        action_done = threading.Event()
+        self._client.send_goal(goal, done_cb=lambda state, result: self._notify(action_done))
+        in_time = self._wait(lambda: action_done.is_set() or episode in self._final, self.params.episode_timeout)
+        if action_done.is_set():
+            # The server judged a step whose status, if it ended the episode, is on its way here too.
+            self._wait(lambda: episode in self._final, GRACE_S)
+        else:
+            # The bridge ended the episode, or the wall clock ran out, while the planner still drives: stop it.
+            if not in_time:
+                rospy.logwarn("evaluator: episode %d: no result within %.0f s: cancelling the goal", index,
+                              self.params.episode_timeout)
+            self._client.cancel_goal()
+            self._wait(action_done.is_set, GRACE_S)
+        return self._record(index, episode, first_stamp)
+
+    def _notify(self, event: threading.Event) -> None:
+        with self._lock:
+            event.set()
+            self._lock.notify_all()
+
+    def _record(self, index: int, episode: int, first_stamp: rospy.Time) -> EpisodeRecord:
+        with self._lock:
+            final = self._final.get(episode)
+            last = final if final is not None else self._latest[episode]
+            end = last.header.stamp.to_nsec()
+        # The last step's pose comes on its own topic and may still be on its way.
+        self._wait(lambda: end in self._truth_xy, GRACE_S if self._truth.get_num_connections() > 0 else 0.0)
+        with self._lock:
+            xy = np.array([self._truth_xy[s] for s in sorted(self._truth_xy) if first_stamp.to_nsec() <= s <= end])
+            self._truth_xy = {s: p for s, p in self._truth_xy.items() if s > end}
+        if final is None:
+            rospy.logwarn("evaluator: episode %d: the goal ended (%s: %s) while the bridge's episode ran: counted "
+                          "as timed out", index, GoalStatus.to_string(self._client.get_state()),
+                          self._client.get_goal_status_text())
+        if len(xy) == 0:
+            rospy.logwarn_once("evaluator: no sim_bridge/ground_truth: path length and clearance are NaN")
+        path_length, clearance = trajectory_metrics(self.world, self.robot.radius, xy)
+        return EpisodeRecord(index=index, outcome=episode_outcome(Outcome(last.outcome)), actions=last.step,
+                             path_length_m=path_length, time_s=last.step * self.control_period,
+                             min_clearance_m=clearance)
+
+
+def write_results(output_dir: Path, records: List[EpisodeRecord], extra: Dict[str, Any]) -> Dict[str, Any]:
+    """output_dir/episodes.csv and output_dir/summary.json (summarise() plus `extra`); returns the summary."""
+    output_dir.mkdir(parents=True, exist_ok=True)
+    write_episodes_csv(output_dir / "episodes.csv", records)
+    summary = {**summarise(records), **extra}
+    (output_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    return summary
+
+
+def main() -> None:
+    rospy.init_node("evaluator")
+    started = time.monotonic()
+    try:
+        params = ros_params.load(EvaluatorParams, "~")
+        world = load_world(rospy.get_param("sim_bridge/world", "Env-1"))
+        robot = get_robot(rospy.get_param("sim_bridge/robot", "rosbot"))
+        targets = targets_for(world, robot, params.targets or None)
+        targets = dataclasses.replace(targets, pairs=targets.pairs[:params.episodes])
+        output_dir = Path(params.output_dir).expanduser()
+        rospy.loginfo("evaluator: %s on %d pairs of %s through the move_base action, seed %d, into %s",
+                      params.planner, len(targets.pairs), world.name, params.seed, output_dir)
+        records = EvaluatorNode(params, world, robot).run(targets)
+        summary = write_results(output_dir, records, {
+            "world": world.name, "robot": robot.name, "planner": params.planner, "seed": params.seed,
+            "max_actions": rospy.get_param("sim_bridge/episode/max_steps", 1000),
+            "interface": "move_base_msgs/MoveBaseAction", "wall_time_s": round(time.monotonic() - started, 1)})
+    except (EvaluationError, ValueError, OSError, rospy.ROSException, rospy.ServiceException) as exc:
+        rospy.logfatal("evaluator: %s", exc)
+        rospy.signal_shutdown("evaluation failed")
+        raise SystemExit(1)
+    actions = ("%.1f +- %.1f actions" % (summary["actions_mean"], summary["actions_std"])
+               if summary["actions_mean"] is not None else "no success")
+    rospy.loginfo("evaluator: done in %.0f s: success %.0f %%, %s; %s", summary["wall_time_s"],
+                  100 * summary["success_ratio"], actions, output_dir / "summary.json")
+    rospy.signal_shutdown("evaluation finished")

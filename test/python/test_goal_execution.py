@@ -1,0 +1,55 @@
+"""The move_base server's ROS-free verdicts and conversions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rl_slam.eval.goal_execution import (ABORTED, SUCCEEDED, action_to_command, episode_outcome, judge_goal,
+                                         policy_observation, trajectory_metrics)
+from rl_slam.sim.lidar import AGENT_LIDAR
+from rl_slam.sim.outcome import Outcome
+from rl_slam.sim.world import load_world
+
+GOAL = (1.0, 0.0)
+
+
+def verdict(position, actions=10, outcome=Outcome.RUNNING, bridge_goal=GOAL):
+    return judge_goal(position, GOAL, 0.2, actions, 300, outcome, bridge_goal)
+
+
+def test_goal_verdicts():
+    assert verdict((0.0, 0.0)) is None
+    assert verdict((0.85, 0.0)).state == SUCCEEDED
+    assert verdict((0.0, 0.0), outcome=Outcome.REACHED).state == SUCCEEDED  # the simulator saw it reached
+    assert verdict((0.9, 0.0), outcome=Outcome.COLLIDED).state == ABORTED  # a collision wins
+    assert verdict((0.0, 0.0), outcome=Outcome.TIMED_OUT).state == ABORTED
+    other = verdict((0.0, 0.0), outcome=Outcome.REACHED, bridge_goal=(-1.0, 0.0))
+    assert other.state == ABORTED and "reset the episode" in other.text
+    assert verdict((0.0, 0.0), actions=300).state == ABORTED
+
+
+def test_commands_and_outcomes():
+    assert action_to_command([0.5, -2.0], 0.25, 1.0) == (0.125, -1.0)
+    assert action_to_command([-1.0, 0.3], 0.25, 1.0) == (0.0, 0.3)
+    assert episode_outcome(Outcome.REACHED) == "reached"
+    assert episode_outcome(Outcome.COLLIDED) == "collided"
+    assert episode_outcome(Outcome.RUNNING) == "timed_out"
+
+
+def test_policy_observation_is_navenvs():
+    ranges = [math.inf] * 39 + [-math.inf]
+    obs = policy_observation(ranges, AGENT_LIDAR, (0.0, 0.0, math.pi / 2), (0.1, 0.2), GOAL)
+    assert obs.shape == (44,) and obs.dtype == np.float32
+    assert obs[0] == AGENT_LIDAR.max_range and obs[39] == AGENT_LIDAR.min_range
+    assert obs[40] == pytest.approx(1.0) and obs[41] == pytest.approx(-math.pi / 2)
+    assert obs[42:].tolist() == pytest.approx([0.1, 0.2])
+
+
+def test_trajectory_metrics():
+    world = load_world("Env-2")
+    length, clearance = trajectory_metrics(world, 0.15, np.array([[0.0, 0.0], [0.3, 0.4], [0.3, 1.4]]))
+    assert length == pytest.approx(1.5)
+    assert clearance == pytest.approx(float(world.signed_distance(np.array([[0.0, 0.0], [0.3, 0.4], [0.3, 1.4]]))
+                                            .min()) - 0.15)
+    assert all(math.isnan(v) for v in trajectory_metrics(world, 0.15, np.zeros((0, 2))))

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""The move_base action interface: move_base_server_node (baseline) answers feedback, cancel and a goal in a foreign
+frame on this test's master; evaluate.launch drives the baseline through it on Env-2 targets and scores the same
+episodes as the ROS-free evaluator."""
+
+import csv
+import dataclasses
+import json
+import os
+import socket
+import subprocess
+import tempfile
+import threading
+import unittest
+from pathlib import Path
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import Point, Pose2D, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+
+from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
+
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.eval.runner import BaselinePolicy, evaluate_to_dir
+from rl_slam.eval.targets import targets_for
+from rl_slam.msg import EpisodeStatus
+from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.robot import ROSBOT
+from rl_slam.sim.world import load_world
+from rl_slam.srv import ResetEpisode
+
+EPISODES = 3
+LONG_PAIR = 1
+"""Env-2's pair that takes the baseline longest among the first few (187 actions): time to cancel it mid-way."""
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def read_rows(path):
+    with path.open() as stream:
+        return list(csv.DictReader(stream))
+
+
+class MoveBaseActionTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("evaluate_launch_test")
+        cls.targets = targets_for(load_world("Env-2"), ROSBOT)
+        cls.lock = threading.Lock()
+        cls.latest = {}
+        rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, cls._store, "status", queue_size=10)
+        rospy.Subscriber("cmd_vel", Twist, cls._store, "cmd_vel", queue_size=10)
+        rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
+        cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
+        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        # wait_for_server's timeout runs on simulated time, which stands still in lockstep: bound it on the wall.
+        waiter = threading.Thread(target=cls.client.wait_for_server, daemon=True)
+        waiter.start()
+        waiter.join(TIMEOUT)
+        assert not waiter.is_alive(), "no move_base action server"
+
+    @classmethod
+    def _store(cls, msg, key):
+        with cls.lock:
+            cls.latest[key] = msg
+
+    def start_episode(self, pair):
+        response = self.reset(set_start=True, start=Pose2D(*pair.start), set_goal=True,
+                              goal=Point(pair.goal[0], pair.goal[1], 0.0))
+        self.assertTrue(response.success, response.message)
+        self.assertTrue(wait_for(lambda: self.latest.get("status") is not None
+                                 and self.latest["status"].episode == response.episode))
+        return self.latest["status"]
+
+    def goal(self, pair, frame, stamp):
+        goal = MoveBaseGoal()
+        goal.target_pose.header.frame_id = frame
+        goal.target_pose.header.stamp = stamp
+        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = pair.goal
+        goal.target_pose.pose.orientation.w = 1.0
+        return goal
+
+    def test_feedback_then_cancel_stops_the_robot(self):
+        pair = self.targets.pairs[LONG_PAIR]
+        first = self.start_episode(pair)
+        feedback = []
+        done = threading.Event()
+        self.client.send_goal(self.goal(pair, "map", first.header.stamp), done_cb=lambda *_: done.set(),
+                              feedback_cb=feedback.append)
+        self.assertTrue(wait_for(lambda: len(feedback) >= 3), "no feedback")
+        self.assertEqual(feedback[0].base_position.header.frame_id, "map")  # the true pose, in the world frame
+        self.client.cancel_goal()
+        self.assertTrue(wait_for(done.is_set), "no result after the cancel")
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED, self.client.get_goal_status_text())
+        self.assertTrue(wait_for(lambda: (self.latest["cmd_vel"].linear.x, self.latest["cmd_vel"].angular.z)
+                                 == (0.0, 0.0)), "no zero velocity after the cancel")
+        status = self.latest["status"]
+        self.assertEqual(status.outcome, EpisodeStatus.RUNNING)  # cancelled well before the goal
+        self.assertLess(status.step, 150)
+
+    def test_goal_in_a_foreign_frame_is_aborted(self):
+        pair = self.targets.pairs[0]
+        first = self.start_episode(pair)
+        self.client.send_goal(self.goal(pair, "base_link", first.header.stamp))
+        self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED))
+        self.assertIn("frame 'base_link'", self.client.get_goal_status_text())
+
+    def test_evaluate_launch_scores_as_the_ros_free_evaluator(self):
+        output_dir = Path(tempfile.mkdtemp(prefix="evaluate_launch_"))
+        port = free_port()
+        env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
+                   ROS_HOME=tempfile.mkdtemp(prefix="evaluate_launch_home_"))
+        run = subprocess.run(["roslaunch", "-p", str(port), "rl_slam", "evaluate.launch", "world:=Env-2",
+                              f"episodes:={EPISODES}", f"output_dir:={output_dir}", "seed:=0"],
+                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+        self.assertIn("evaluator: done", run.stdout, run.stdout[-3000:])
+        summary = json.loads((output_dir / "summary.json").read_text())
+        self.assertGreater(summary["success_ratio"], 0.0)
+        self.assertEqual(summary["episodes"], EPISODES)
+        self.assertEqual((summary["planner"], summary["world"], summary["max_actions"]), ("baseline", "Env-2", 300))
+        rows = read_rows(output_dir / "episodes.csv")
+        self.assertEqual(len(rows), EPISODES)
+
+        # The same pairs without ROS: the baseline reads only the true pose, so the episodes must be equal.
+        free_dir = Path(tempfile.mkdtemp(prefix="evaluate_free_"))
+        world = load_world("Env-2")
+        targets = dataclasses.replace(self.targets, pairs=self.targets.pairs[:EPISODES])
+        free = evaluate_to_dir(NavEnv(world, ROSBOT, episode=EpisodeParams(max_steps=300)), BaselinePolicy(),
+                               targets, free_dir, 300, 0)
+        self.assertEqual(summary["success_ratio"], free["success_ratio"])
+        for ours, theirs in zip(rows, read_rows(free_dir / "episodes.csv")):
+            self.assertEqual((ours["outcome"], ours["actions"]), (theirs["outcome"], theirs["actions"]))
+            self.assertAlmostEqual(float(ours["path_length_m"]), float(theirs["path_length_m"]), places=6)
+            self.assertAlmostEqual(float(ours["min_clearance_m"]), float(theirs["min_clearance_m"]), places=6)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rl_slam", "evaluate_launch_test", MoveBaseActionTest)

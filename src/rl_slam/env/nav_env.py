@@ -26,14 +26,14 @@ from .map_source import GroundTruthMap, MapSource
 
 
 GOAL_DISTANCE_SCALE = 5.0
-"""m: goal distances enter the networks divided by this (about the diagonal of the paper's 5.5 m x 4 m rooms)."""
+"""m: goal distances enter the networks divided by this (of the order of the paper's 5.5 m x 4 m rooms)."""
 
 
 def observation_scale(lidar: LidarParams = AGENT_LIDAR, max_linear_speed: float = 0.25,
                       max_angular_speed: float = 1.0) -> np.ndarray:
     """What the agent divides each observation component by, so that every network input is of order 1: ranges by
     the laser's maximum range, the goal distance by GOAL_DISTANCE_SCALE, its bearing by pi, the last velocities by
-    their limits. Without it the critic learned no dependence on the goal bearing (inputs in m next to rad)."""
+    their limits (the raw observation mixes m, rad and m/s of very different ranges)."""
     return np.concatenate([np.full(lidar.num_beams, lidar.max_range), [GOAL_DISTANCE_SCALE, math.pi],
                            [max_linear_speed, max_angular_speed]]).astype(np.float32)
 

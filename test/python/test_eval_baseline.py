@@ -78,13 +78,14 @@ def test_save_load_round_trip(tmp_path):
     assert load_targets(path, world) == targets
 
 
-@pytest.mark.parametrize("bad_goal, reason", [([0.3, 0.4], "from an obstacle"), ([9.0, 0.0], "outside the room")])
+@pytest.mark.parametrize("bad_goal, reason", [([-0.2, -0.8], "from an obstacle"), ([0.3, 0.4], "inside an obstacle"),
+                                              ([9.0, 0.0], "outside the room")])
 def test_corrupted_target_file_names_the_file_and_the_bad_pair(tmp_path, bad_goal, reason):
     world = load_world("Env-1")
     path = tmp_path / "targets.yaml"
     save_targets(path, draw_targets(world, ROSBOT.radius, count=6, seed=1))
     data = yaml.safe_load(path.read_text())
-    data["pairs"][4]["goal"] = bad_goal  # (0.3, 0.4) is the centre of Env-1's rotated box
+    data["pairs"][4]["goal"] = bad_goal  # 5 cm from Env-1's cylinder; the centre of its rotated box; outside
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ValueError, match=r"targets\.yaml: pairs\[4\]: goal .*" + reason):
         load_targets(path, world)

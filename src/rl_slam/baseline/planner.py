@@ -170,16 +170,9 @@ class GlobalPlanner:
 
     def _check(self, point: Sequence[float], what: str) -> Tuple[float, float]:
         xy = (float(point[0]), float(point[1]))
-        hx, hy = self.world.half_extent
-        if not all(math.isfinite(v) for v in xy) or not self.world.contains(xy):
-            raise PlanningError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies outside the room "
-                                f"[{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}] of '{self.world.name}'")
-        clearance = float(self.world.signed_distance(xy)[0])
-        if clearance < 0.0:
-            raise PlanningError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies inside an obstacle of '{self.world.name}'")
-        if self.grid.component(xy) == 0:
-            raise PlanningError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) is {clearance:.2f} m from an obstacle: the "
-                                f"robot needs {self.grid.clearance:.2f} m")
+        problem = self.grid.standing_problem(what, xy)
+        if problem is not None:
+            raise PlanningError(problem)
         return xy
 
     def _nearest_free_cell(self, xy: Tuple[float, float]) -> Tuple[int, int]:

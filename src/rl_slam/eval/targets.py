@@ -202,17 +202,10 @@ def targets_for(world: World, robot: RobotModel, path: Optional[Union[str, Path]
 
 def _pair_problem(grid: FreeSpaceGrid, pair: TargetPair) -> Optional[str]:
     """Why the pair cannot be driven by a robot of the grid's radius, or None if it can."""
-    world = grid.world
     for what, xy in (("start", pair.start[:2]), ("goal", pair.goal)):
-        if not all(math.isfinite(v) for v in xy):
-            return f"{what} must be finite, got ({xy[0]}, {xy[1]})"
-        if not world.contains(xy):
-            hx, hy = world.half_extent
-            return f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) lies outside the room [{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}]"
-        if grid.component(xy) == 0:
-            clearance = float(world.signed_distance(xy)[0])
-            return (f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) is {clearance:.3f} m from an obstacle: a robot of radius "
-                    f"{grid.robot_radius:.3f} m needs {grid.clearance:.3f} m")
+        problem = grid.standing_problem(what, xy)
+        if problem is not None:
+            return problem
     if not math.isfinite(pair.start[2]):
         return f"start yaw must be finite, got {pair.start[2]}"
     if grid.component(pair.start[:2]) != grid.component(pair.goal):

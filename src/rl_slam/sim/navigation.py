@@ -111,15 +111,6 @@ class NavigationSim:
         return math.hypot(dx, dy), math.atan2(math.sin(bearing), math.cos(bearing))
 
     def _check_point(self, what: str, xy: Sequence[float]) -> None:
-        if not all(math.isfinite(v) for v in xy):
-            raise EpisodeError(f"{what} must be finite, got ({xy[0]}, {xy[1]})")
-        hx, hy = self.world.half_extent
-        if not self.world.contains(xy):
-            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies outside the room "
-                               f"[{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}] of '{self.world.name}'")
-        clearance = float(self.world.signed_distance(xy)[0])
-        if clearance < 0.0:
-            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) lies inside an obstacle of '{self.world.name}'")
-        if self.grid.component(xy) == 0:
-            raise EpisodeError(f"{what} ({xy[0]:.2f}, {xy[1]:.2f}) is {clearance:.2f} m from an obstacle: the "
-                               f"robot needs {self.grid.clearance:.2f} m to stand there")
+        problem = self.grid.standing_problem(what, xy)
+        if problem is not None:
+            raise EpisodeError(problem)

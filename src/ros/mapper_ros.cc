@@ -106,7 +106,7 @@ void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     entropy_publisher_.publish(entropy);
     const core::DenseGrid grid = mapper_->BestMap().ToDenseGrid();
     PublishPosteriorIfChanged(grid, stats, msg->header.stamp);
-    if (!map_published_ || (msg->header.stamp - last_map_publish_).toSec() >= options_.map_update_interval_seconds) {
+    if (!map_published_ || (msg->header.stamp - published_map_.header.stamp).toSec() >= options_.map_update_interval_seconds) {
       PublishMap(grid, msg->header.stamp);
     }
   }
@@ -123,10 +123,9 @@ void MapperRos::PublishMapToOdom(const ros::Time& scan_stamp) {
 }
 
 void MapperRos::PublishMap(const core::DenseGrid& grid, const ros::Time& stamp) {
-  const nav_msgs::OccupancyGrid map = ToOccupancyGrid(grid, options_.map_frame, stamp);
-  map_publisher_.publish(map);
-  map_metadata_publisher_.publish(map.info);
-  last_map_publish_ = stamp;
+  published_map_ = ToOccupancyGrid(grid, options_.map_frame, stamp);
+  map_publisher_.publish(published_map_);
+  map_metadata_publisher_.publish(published_map_.info);
   map_published_ = true;
 }
 
@@ -171,7 +170,8 @@ bool MapperRos::OnDynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Respo
     ROS_WARN("mapper_node: dynamic_map requested before the first map");
     return false;
   }
-  response.map = ToOccupancyGrid(mapper_->BestMap().ToDenseGrid(), options_.map_frame, last_map_publish_);
+  // As gmapping: the map last published on the topic, so that both always agree.
+  response.map = published_map_;
   return true;
 }
 

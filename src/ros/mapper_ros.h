@@ -8,6 +8,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <message_filters/subscriber.h>
 #include <nav_msgs/GetMap.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_srvs/Trigger.h>
@@ -63,7 +64,7 @@ class MapperRos {
 
   core::Pose2d map_to_odom_;  // identity until the first integrated scan
   int64_t scans_received_ = 0;
-  ros::Time last_map_publish_;
+  nav_msgs::OccupancyGrid published_map_;  // the last map on the topic, answered by dynamic_map
   bool map_published_ = false;
   uint32_t posterior_sequence_ = 0;
   double published_confidence_ = 0.0;

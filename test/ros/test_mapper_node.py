@@ -93,8 +93,11 @@ class MapperNodeTest(unittest.TestCase):
         correction = self.tf_buffer.lookup_transform("map", "odom", stamp).transform.translation
         self.assertLess(math.hypot(correction.x, correction.y), 0.5)
 
-        response = rospy.ServiceProxy("dynamic_map", GetMap)()
-        self.assertEqual(response.map.info.width, grid.info.width)
+        # The mapper may still integrate the last scans of the drive: the service must settle on the
+        # map last published on the topic.
+        dynamic_map = rospy.ServiceProxy("dynamic_map", GetMap)
+        self.assertTrue(wait_for(lambda: dynamic_map().map.info == self.get("map").info),
+                        "dynamic_map does not answer the published map")
 
     def test_2_reset_starts_a_new_map(self):
         response = rospy.ServiceProxy("mapper/reset", Trigger)()

@@ -20,6 +20,7 @@ twin_critics: false        # TD3 (Fujimoto et al. 2018): clipped double Q,
 target_noise: 0.0          #   target policy smoothing (std, clipped to +-target_noise_clip),
 target_noise_clip: 0.5
 policy_delay: 1            #   and actor/target updates every policy_delay critic updates
+n_step: 1                  # the paper: one-step TD targets
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)

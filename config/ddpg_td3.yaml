@@ -20,6 +20,7 @@ twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5
 policy_delay: 2
+n_step: 3                  # paper: 1 (rewards of the next 3 steps before bootstrapping)
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000

@@ -9,7 +9,7 @@ from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, co
 from rl_slam.agent.networks import Actor, Critic
 from rl_slam.agent.noise import OrnsteinUhlenbeckNoise
 from rl_slam.agent.params import DDPGParams, load_params
-from rl_slam.agent.replay_buffer import ReplayBuffer
+from rl_slam.agent.replay_buffer import NStepWriter, ReplayBuffer
 from rl_slam.env.nav_env import observation_scale
 
 configure_torch()
@@ -109,6 +109,46 @@ def test_replay_buffer_wraps_around_and_keeps_terminals():
     batch = buffer.sample(100)
     assert set(batch["rewards"].tolist()) <= {3.0, 4.0, 5.0, 6.0, 7.0}
     np.testing.assert_array_equal(batch["next_states"][:, 0], batch["states"][:, 0] + 1)
+
+
+def n_step_episode(n_step, end):
+    """Five steps with rewards 1..5 through an NStepWriter; the last one ends the episode with `end`."""
+    buffer = ReplayBuffer(10, 1, 2, np.random.default_rng(0))
+    writer = NStepWriter(buffer, n_step, gamma=0.5)
+    for t in range(5):
+        last = t == 4
+        writer.add(np.array([t]), np.zeros(2), float(t + 1), np.array([t + 1]),
+                   terminated=last and end == "terminal", truncated=last and end == "truncated")
+    n = len(buffer)
+    return {key: getattr(buffer, key)[:n].tolist() for key in ("states", "rewards", "next_states", "terminals", "steps")}
+
+
+def test_n_step_returns_sum_discounted_rewards_and_shorten_at_the_end():
+    episode = n_step_episode(3, "terminal")
+    assert [s[0] for s in episode["states"]] == [0, 1, 2, 3, 4]
+    assert episode["rewards"] == [1 + 0.5 * 2 + 0.25 * 3, 2 + 0.5 * 3 + 0.25 * 4, 3 + 0.5 * 4 + 0.25 * 5,
+                                  4 + 0.5 * 5, 5]
+    assert [s[0] for s in episode["next_states"]] == [3, 4, 5, 5, 5]
+    assert episode["steps"] == [3, 3, 3, 2, 1]
+    assert episode["terminals"] == [0, 0, 1, 1, 1]  # every sum that reaches the collision or goal is terminal
+    truncated = n_step_episode(3, "truncated")
+    assert truncated["rewards"] == episode["rewards"] and truncated["terminals"] == [0] * 5  # time-outs bootstrap
+    one_step = n_step_episode(1, "terminal")
+    assert one_step["rewards"] == [1, 2, 3, 4, 5] and one_step["steps"] == [1] * 5
+    assert [s[0] for s in one_step["next_states"]] == [1, 2, 3, 4, 5]
+
+
+def test_critic_target_discounts_by_the_steps_of_each_transition():
+    agent = DDPGAgent(44, dataclasses.replace(SMALL, gamma=0.9), seed=0)
+    rng = np.random.default_rng(0)
+    batch = {"states": rng.normal(size=(4, 44)).astype(np.float32), "actions": np.zeros((4, 2), np.float32),
+             "rewards": np.ones(4, np.float32), "next_states": rng.normal(size=(4, 44)).astype(np.float32),
+             "terminals": np.array([0, 0, 0, 1], np.float32), "steps": np.array([1, 2, 3, 3], np.float32)}
+    with torch.no_grad():
+        next_q = agent.critic_target(torch.as_tensor(batch["next_states"]),
+                                     agent.actor_target(torch.as_tensor(batch["next_states"])))
+    expected = 1 + torch.tensor([0.9, 0.81, 0.729, 0.0]) * next_q
+    torch.testing.assert_close(agent._target_q(batch), expected)
 
 
 def test_ou_noise_statistics():

@@ -17,7 +17,7 @@ from torch import nn
 from .networks import Actor, Critic
 from .noise import OrnsteinUhlenbeckNoise
 from .params import DDPGParams
-from .replay_buffer import ReplayBuffer
+from .replay_buffer import NStepWriter, ReplayBuffer
 
 CHECKPOINT_FORMAT = 2  # 2: networks carry their input scale
 _ACTION_LOW = torch.tensor([0.0, -1.0])
@@ -65,6 +65,7 @@ class DDPGAgent:
                                                params.critic_weight_decay)
         self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
         self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
+        self.transitions = NStepWriter(self.buffer, params.n_step, params.gamma)
         self.updates = 0
 
     # --- acting ---------------------------------------------------------------------------------------------
@@ -137,11 +138,11 @@ class DDPGAgent:
         return pairs
 
     def _target_q(self, batch: Dict[str, np.ndarray]) -> torch.Tensor:
-        """r + gamma * Q'(s', pi'(s')) for non-terminal s'; with twin critics the smaller of the two target
+        """r + gamma^k * Q'(s', pi'(s')) for non-terminal s', k steps after s (1, or up to n_step); with twin critics the smaller of the two target
         critics, and with target_noise a clipped Gaussian on pi'(s') (TD3, Fujimoto et al. 2018)."""
         rewards = torch.as_tensor(batch["rewards"])
         next_states = torch.as_tensor(batch["next_states"])
-        not_terminal = 1.0 - torch.as_tensor(batch["terminals"])
+        discount = (1.0 - torch.as_tensor(batch["terminals"])) * self.params.gamma ** torch.as_tensor(batch["steps"])
         with torch.no_grad():
             next_actions = self.actor_target(next_states)
             if self.params.target_noise > 0:
@@ -152,7 +153,7 @@ class DDPGAgent:
             next_q = self.critic_target(next_states, next_actions)
             if self.params.twin_critics:
                 next_q = torch.min(next_q, self.twin_critic_target(next_states, next_actions))
-            return rewards + self.params.gamma * not_terminal * next_q
+            return rewards + discount * next_q
 
     def critic_loss(self, batch: Dict[str, np.ndarray]) -> float:
         """The TD loss of the critic on a batch, without learning from it."""

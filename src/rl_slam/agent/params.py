@@ -45,6 +45,8 @@ class DDPGParams:
     """That noise is clipped to +-this."""
     policy_delay: int = 1
     """The actor and the targets are updated every policy_delay-th critic update (the paper: 1; TD3: 2)."""
+    n_step: int = 1
+    """Returns summed over this many steps before bootstrapping (1: the paper's one-step TD target)."""
     replay_size: int = 100_000
     batch_size: int = 64
     learning_starts: int = 1000
@@ -62,7 +64,7 @@ class DDPGParams:
         for name in ("saturation_penalty", "saturation_band", "target_noise", "target_noise_clip"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")
-        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay"):
+        for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.batch_size > self.replay_size:

@@ -91,7 +91,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 losses, busy = update.result()
                 timing["learner"] += busy
                 timing["learner_wait"] += time.perf_counter() - now
-            agent.buffer.add(state, action, reward, next_state, terminated)
+            agent.transitions.add(state, action, reward, next_state, terminated, truncated)
             state = next_state
             episode_return += reward
             steps += 1

@@ -91,6 +91,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate_node
   scripts/move_base_server_node
   scripts/render_worlds
+  scripts/reproduce
   scripts/reward_landscape
   scripts/reward_server_node
   scripts/sim_bridge_node

@@ -88,7 +88,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             now = time.perf_counter()
             timing["environment"] += now - clock
             if update is not None:
-                losses, busy = update.result()
+                new_losses, busy = update.result()
+                # With policy_delay > 1 most updates leave the actor alone: keep its last loss, not a NaN.
+                losses.update({k: v for k, v in new_losses.items() if not math.isnan(v)})
                 timing["learner"] += busy
                 timing["learner_wait"] += time.perf_counter() - now
             agent.transitions.add(state, action, reward, next_state, terminated, truncated)

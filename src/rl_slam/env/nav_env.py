@@ -72,6 +72,13 @@ class NavEnv(gymnasium.Env):
         self._last_velocity = np.zeros(2)
         return self._observation(), {"start": episode.start, "goal": episode.goal, "episode": episode.index}
 
+    def set_goal(self, goal) -> np.ndarray:
+        """Switches the running episode to a new goal without moving the robot (goals visited in sequence) and
+        returns the observation towards it; the last velocity stays, as the robot is still moving. Raises
+        EpisodeError for a goal the robot cannot reach from where it is."""
+        self.nav.set_goal(goal)
+        return self._observation()
+
     def step(self, action):
         action = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
         command = action * self.action_scale

@@ -4,12 +4,14 @@ A policy is an object with
     reset(start, goal, env)        called after env.reset(), with the pair's start (x, y, yaw) and goal (x, y);
     act(observation, env) -> action  a normalised action ([0, 1], [-1, 1]) for NavEnv.step().
 The env is passed so that policies that need more than the observation (the baseline reads the true pose) can.
+For a sequence of goals (run_sequence), reset() is called again with the robot's pose as start at every new goal.
 """
 
 from __future__ import annotations
 
+import csv
 import json
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -23,9 +25,11 @@ from rl_slam.sim.world import World
 
 from .goal_execution import trajectory_metrics
 from .metrics import EpisodeRecord, summarise, write_episodes_csv
-from .targets import TargetList
+from .targets import TargetList, TargetSequence
 
 _OUTCOME_NAMES = {Outcome.REACHED: "reached", Outcome.COLLIDED: "collided"}
+NOT_ATTEMPTED = "not_attempted"
+"""Outcome of the goals of a sequence after the one it ended on."""
 
 
 class ActorPolicy:
@@ -129,3 +133,82 @@ def evaluate_to_dir(env: Any, policy: Any, targets: TargetList, out_dir: Union[s
     summary = {**summarise(records), "world": targets.world, "max_actions": max_actions, "seed": seed}
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary
+
+
+@dataclass(frozen=True)
+class SequenceRun:
+    """One drive through a TargetSequence: the true trajectory, and how each goal ended."""
+
+    poses: np.ndarray
+    """(N, 3) true poses (x m, y m, yaw rad), the start first, then one per action."""
+    goal_index: np.ndarray
+    """(N,) int: the goal being driven to at each pose (the start: 0)."""
+    goals: List[Tuple[float, float]]
+    outcomes: List[str]
+    """Per goal: reached, collided, timed_out, or not_attempted (after the goal the sequence ended on)."""
+    actions: List[int]
+    """Actions executed per goal (0 for those not attempted)."""
+    path_length_m: float
+    """Length (m) of the whole true trajectory."""
+
+
+def run_sequence(env: Any, policy: Any, sequence: TargetSequence, max_actions_per_goal: int = 300,
+                 seed: int = 0) -> SequenceRun:
+    """Drives to the sequence's goals in order without resetting the robot (the paper's trajectory tracking):
+    each reached goal hands over to the next from where the robot stands; a collision or time-out (as in
+    run_episodes, max_actions_per_goal per goal) ends the sequence. One env.reset with `seed` at the start."""
+    observation, _ = env.reset(seed=seed, options={"start": sequence.start, "goal": sequence.goals[0]})
+    policy.reset(sequence.start, sequence.goals[0], env)
+    poses, goal_index = [env.simulator.pose], [0]
+    outcomes: List[str] = []
+    actions_per_goal: List[int] = []
+    for index, goal in enumerate(sequence.goals):
+        if index > 0:
+            observation = env.set_goal(goal)
+            policy.reset(env.simulator.pose, goal, env)
+        outcome, actions = "timed_out", 0
+        while actions < max_actions_per_goal:
+            observation, _, terminated, truncated, info = env.step(policy.act(observation, env))
+            actions += 1
+            poses.append(env.simulator.pose)
+            goal_index.append(index)
+            if terminated or truncated:
+                outcome = _OUTCOME_NAMES.get(info["outcome"], "timed_out")
+                break
+        outcomes.append(outcome)
+        actions_per_goal.append(actions)
+        if outcome != "reached":
+            break
+    left = len(sequence.goals) - len(outcomes)
+    poses_array = np.array(poses, dtype=float)
+    path_length, _ = trajectory_metrics(env.simulator.world, env.simulator.robot.radius, poses_array[:, :2])
+    return SequenceRun(poses=poses_array, goal_index=np.array(goal_index, dtype=int),
+                       goals=[(float(x), float(y)) for x, y in sequence.goals],
+                       outcomes=outcomes + [NOT_ATTEMPTED] * left, actions=actions_per_goal + [0] * left,
+                       path_length_m=path_length)
+
+
+def write_sequence(out_dir: Union[str, Path], run: SequenceRun, label: str = "") -> Dict[str, Any]:
+    """out_dir/sequence.csv (the trajectory: step, x, y, yaw, goal_index, to 0.1 mm / 0.1 mrad) and
+    out_dir/sequence.json (goals, outcomes, actions per goal, goals reached, path length, label), so that figures
+    can be made later from the files; returns what the json holds."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with (out_dir / "sequence.csv").open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["step", "x", "y", "yaw", "goal_index"])
+        for step, (pose, index) in enumerate(zip(run.poses, run.goal_index)):
+            writer.writerow([step] + [f"{v:.4f}" for v in pose] + [int(index)])
+    summary = {"goals": [list(goal) for goal in run.goals], "outcomes": list(run.outcomes),
+               "actions": list(run.actions), "reached": run.outcomes.count("reached"),
+               "path_length_m": run.path_length_m, "label": label}
+    (out_dir / "sequence.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def read_sequence_csv(path: Union[str, Path]) -> Tuple[np.ndarray, np.ndarray]:
+    """(poses (N, 3), goal_index (N,)) of a sequence.csv written by write_sequence."""
+    with Path(path).open(newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    poses = np.array([[float(r["x"]), float(r["y"]), float(r["yaw"])] for r in rows], dtype=float).reshape(-1, 3)
+    return poses, np.array([int(r["goal_index"]) for r in rows], dtype=int)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence, Tuple
 
 from .episodes import Episode, EpisodeError, EpisodeSampler, FreeSpaceGrid
@@ -77,6 +77,26 @@ class NavigationSim:
         self.simulator.teleport(start)
         self.episode = Episode(self._episodes_started, start, goal_xy)
         self._episodes_started += 1
+        self.steps = 0
+        self.outcome = Outcome.RUNNING
+        return self.episode
+
+    def set_goal(self, goal: Sequence[float]) -> Episode:
+        """Gives the running episode a new goal where the robot stands, for goals visited in sequence without a
+        reset; the step count starts again, as for a new episode. Raises EpisodeError (and keeps the current goal)
+        for a goal the robot cannot stand at or reach from where it is."""
+        if self.episode is None:
+            raise RuntimeError("set_goal() before reset()")
+        goal_xy = (float(goal[0]), float(goal[1]))
+        self._check_point("goal", goal_xy)
+        x, y, _ = self.simulator.pose
+        # A robot closer to an obstacle than the grid's margin stands in no free cell; having driven there without
+        # a collision, it is still in the region it started in.
+        region = self.grid.component((x, y)) or self.grid.component(self.episode.start[:2])
+        if self.grid.component(goal_xy) != region:
+            raise EpisodeError(f"goal ({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) cannot be reached from the robot's "
+                               f"position ({x:.2f}, {y:.2f}) without a collision")
+        self.episode = replace(self.episode, goal=goal_xy)
         self.steps = 0
         self.outcome = Outcome.RUNNING
         return self.episode

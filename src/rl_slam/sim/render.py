@@ -1,18 +1,24 @@
-"""Pictures of worlds: obstacles, the inflated free space, and optionally episodes or trajectories."""
+"""Pictures of worlds: obstacles, the inflated free space, and optionally episodes, trajectories and the goals of a
+sequence."""
 
 from __future__ import annotations
 
 import textwrap
 from pathlib import Path
-from typing import Iterable, Optional, Sequence, Tuple
+from typing import Iterable, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
 
 from .episodes import FreeSpaceGrid
 from .world import World
 
 
 def render_world(world: World, path: Path, robot_radius: Optional[float] = None,
-                 episodes: Iterable[Tuple[Sequence[float], Sequence[float]]] = (), title: Optional[str] = None) -> None:
-    """Writes a PNG of the world; with robot_radius, shades where the robot's centre cannot go."""
+                 episodes: Iterable[Tuple[Sequence[float], Sequence[float]]] = (), title: Optional[str] = None,
+                 trajectories: Mapping[str, np.ndarray] = {}, waypoints: Sequence[Sequence[float]] = ()) -> None:
+    """Writes a PNG of the world; with robot_radius, shades where the robot's centre cannot go. trajectories:
+    label -> (N, >= 2) driven x, y, one colour each with a legend, so that policies can be compared on one
+    picture; waypoints: the goals of a sequence, numbered in visiting order."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -37,6 +43,16 @@ def render_world(world: World, path: Path, robot_radius: Optional[float] = None,
         ax.plot([start[0], goal[0]], [start[1], goal[1]], color="#2e75b6", lw=0.6, alpha=0.6)
         ax.plot(*start[:2], "o", color="#2e75b6", ms=3)
         ax.plot(*goal[:2], "*", color="#548235", ms=6)
+    for index, (label, xy) in enumerate(trajectories.items()):
+        xy, colour = np.asarray(xy, dtype=float), f"C{index % 10}"
+        ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.2, label=label)
+        ax.plot(xy[0, 0], xy[0, 1], "o", color=colour, ms=4)  # where it starts
+    for number, goal in enumerate(waypoints, start=1):
+        ax.plot(goal[0], goal[1], "*", color="#548235", ms=12)
+        ax.annotate(str(number), (goal[0], goal[1]), xytext=(5, 5), textcoords="offset points", fontsize=9,
+                    fontweight="bold")
+    if trajectories:
+        ax.legend(fontsize=8, loc="best")
     ax.set_xlim(-hx - t, hx + t)
     ax.set_ylim(-hy - t, hy + t)
     ax.set_aspect("equal")

@@ -27,20 +27,9 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import yaml
 
-def _shipped_worlds_dir() -> Path:
-    """worlds/ of the source tree (devel space, tests), else of the installed package (catkin install space)."""
-    source_tree = Path(__file__).resolve().parents[3] / "worlds"
-    if source_tree.is_dir():
-        return source_tree
-    try:
-        import rospkg  # a plain library (no master); only an installed package needs it
+from rl_slam.package_paths import shipped_dir
 
-        return Path(rospkg.RosPack().get_path("rl_slam")) / "worlds"
-    except Exception:  # rospkg missing or the package not on ROS_PACKAGE_PATH: report the source path
-        return source_tree
-
-
-WORLDS_DIR = _shipped_worlds_dir()
+WORLDS_DIR = shipped_dir("worlds")
 
 
 class WorldError(ValueError):

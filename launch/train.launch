@@ -1,5 +1,5 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
-     roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [seed:=0]
+     roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=0] [seed:=0]
                                     [output_dir:=...] [resume:=true] [gui:=true]
      Ends when training and the final evaluation are done; results in output_dir (see README "Training"). -->
 <launch>
@@ -8,6 +8,7 @@
   <arg name="reward" default="slam" doc="slam (shaped, eq. final_reward) or standard (eq. reward)"/>
   <arg name="seed" default="0" doc="one seed for simulator, mapper and agent"/>
   <arg name="episodes" default="2000" doc="training episodes (the paper's 2000)"/>
+  <arg name="max_env_steps" default="0" doc="also stop after the episode that passes this many steps (0: none)"/>
   <arg name="output_dir" default="$(env HOME)/.ros/rl_slam/train_$(arg reward)_seed$(arg seed)"/>
   <arg name="resume" default="false" doc="continue a killed run from output_dir/checkpoint.pt"/>
   <arg name="config" default="$(find rl_slam)/config/ddpg.yaml" doc="DDPG hyper-parameters"/>
@@ -39,6 +40,7 @@
 
   <node pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">
     <param name="episodes" value="$(arg episodes)"/>
+    <param name="max_env_steps" value="$(arg max_env_steps)"/>
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="resume" value="$(arg resume)"/>

@@ -33,6 +33,8 @@ from rl_slam.sim.world import load_world
 class AgentNodeParams:
     episodes: int = 2000
     """Training episodes (the paper's 2000), counting those of a resumed run."""
+    max_env_steps: int = 0
+    """Also stop after the first episode that ends past this many environment steps (0: no step budget)."""
     output_dir: str = "~/.ros/rl_slam/train"
     """Where episodes.csv, checkpoint.pt, actor.pt, summary.json, the plots and tensorboard/ go."""
     seed: int = 0
@@ -89,7 +91,8 @@ def main() -> None:
     try:
         env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
-                         checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True)
+                         checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
+                         max_env_steps=p.max_env_steps or None)
     except (CheckpointError, TimeoutError, ValueError, rospy.ROSException) as exc:
         # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)

@@ -216,6 +216,9 @@ def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
     torch.save({"format": CHECKPOINT_FORMAT, "state_dim": 10, "params": {"hidden_units": 32}}, tmp_path / "other.pt")
     with pytest.raises(CheckpointError, match="does not fit"):
         agent.load(tmp_path / "other.pt")
+    DDPGAgent(44, dataclasses.replace(SMALL, twin_critics=True), seed=0).save(tmp_path / "td3.pt")
+    with pytest.raises(CheckpointError, match="twin_critics = True does not fit"):
+        agent.load(tmp_path / "td3.pt")
 
 
 def test_checkpoint_loading_never_runs_code(tmp_path):

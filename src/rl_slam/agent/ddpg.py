@@ -23,6 +23,8 @@ CHECKPOINT_FORMAT = 2  # 2: networks carry their input scale
 _ACTION_LOW = torch.tensor([0.0, -1.0])
 _ACTION_HIGH = torch.tensor([1.0, 1.0])
 _TWIN_PARTS = ("twin_critic", "twin_critic_target", "twin_critic_optimizer")
+_STRUCTURE = ("hidden_units", "hidden_layers", "twin_critics")
+"""Parameters that shape the networks a checkpoint holds."""
 
 
 class CheckpointError(RuntimeError):
@@ -189,9 +191,13 @@ class DDPGAgent:
     def load(self, path: Union[str, Path]) -> Dict[str, Any]:
         """Restores everything from a checkpoint; returns its counters. Never executes code from the file."""
         state = load_checkpoint(path)
-        if state["state_dim"] != self.state_dim or state["params"].get("hidden_units") != self.params.hidden_units:
-            raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim, "
-                                  f"{state['params'].get('hidden_units')}-unit agent does not fit this one")
+        if state["state_dim"] != self.state_dim:
+            raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim agent does not fit this "
+                                  f"{self.state_dim}-dim one")
+        for name in _STRUCTURE:  # a twin critic left out of a load would silently start from scratch
+            if state["params"].get(name) != getattr(self.params, name):
+                raise CheckpointError(f"{path}: checkpoint of an agent with {name} = {state['params'].get(name)} "
+                                      f"does not fit this one ({name} = {getattr(self.params, name)})")
         try:
             names = ("actor", "critic", "actor_target", "critic_target", "actor_optimizer", "critic_optimizer")
             for name in names + (_TWIN_PARTS if self.params.twin_critics else ()):

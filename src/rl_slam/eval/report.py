@@ -319,6 +319,15 @@ def _duration(seconds: float) -> str:
     return f"{hours} h {rest // 60:02d} min" if hours else f"{rest // 60} min {rest % 60:02d} s"
 
 
+def _training_times(root: Path) -> Dict[str, float]:
+    times = {}
+    for path in sorted((root / "train").glob("*/result.json")):
+        seconds = json.loads(path.read_text()).get("train_s")
+        if seconds is not None:
+            times[path.parent.name] = float(seconds)
+    return times
+
+
 def write_report(root: Path) -> Path:
     """Writes root/figures/*.png and root/report.md from the folder's files; returns the report's path."""
     from rl_slam.reward.landscape import FIGURE_3_GOAL, write_reward_landscape
@@ -365,8 +374,13 @@ def write_report(root: Path) -> Path:
                   *sequence_notes, ""]
     lines += ["## Run", "", *machine_lines()]
     if stages:
-        lines.append("- wall time: " + ", ".join(f"{k} {_duration(v)}" for k, v in stages.items())
+        lines.append("- wall time of the reproduce command: " + ", ".join(f"{k} {_duration(v)}" for k, v in
+                                                                          stages.items())
                      + f"; total {_duration(sum(stages.values()))}")
+    run_times = _training_times(results.root)
+    if run_times:
+        lines.append(f"- each training run (`train_s` of its result.json, {settings.get('jobs', 1)} at a time): "
+                     + ", ".join(f"{name} {_duration(seconds)}" for name, seconds in run_times.items()))
     report = results.root / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return report

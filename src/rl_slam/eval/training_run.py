@@ -4,7 +4,8 @@
 Trains DDPG (the paper's hyper-parameters unless overridden) on the ROS-free NavEnv for a
 budget of environment steps with the given reward constants, then evaluates the deterministic policy map-less
 (at most 300 actions) on the first --eval-episodes pairs of the world's target list. Writes OUT/episodes.csv,
-OUT/checkpoint.pt, OUT/eval/ (episodes.csv, summary.json) and OUT/result.json.
+OUT/checkpoint.pt, OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s: training wall time, over
+resumes too).
 
     rosrun rl_slam tune_reward --out /tmp/tune/v0 --steps 20000 [--standard] [--reached 100] [--collision -100]
                                [--timeout 0] [--decay 0.25] [--scale 0.18] [--ddpg tau=0.01 critic_weight_decay=0]
@@ -16,7 +17,6 @@ import argparse
 import dataclasses
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -78,7 +78,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     env = NavEnv(world, reward=reward, seed=args.seed)
     agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(
         AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
-    started = time.monotonic()
     try:
         counters = train(env, agent, 10**9, args.out, args.seed, resume=args.resume, checkpoint_every=25,
                          log_every=25, max_env_steps=args.steps)
@@ -90,7 +89,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
     result = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg), "env_steps": counters["env_steps"],
-               "train_s": round(time.monotonic() - started, 1), "eval": result, "world": args.world, "seed": args.seed}
+               "train_s": round(counters["wall_time_s"], 1), "eval": result, "world": args.world, "seed": args.seed}
     (args.out / "result.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(json.dumps(summary))
     return 0

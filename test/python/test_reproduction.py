@@ -93,7 +93,7 @@ def test_report_has_every_table_and_figure(fake_reproduction):
     assert "| Env-1 | baseline (A* + DWA, known map) | **100.0% ± 0.0%** | 100%, 100% |" not in report  # one run
     assert "| Env-1 | baseline (A* + DWA, known map) | **100%** | 1 run | 73% |" in report
     assert "Env-3: shaped 70%–80%, standard 20%–30%: no overlap." in report
-    assert "reached 5 of 5 goals" in report and "wall time: training 1 h 00 min" in report
+    assert "reached 5 of 5 goals" in report and "reproduce command: training 1 h 00 min" in report
     figures = ["collision_ratio.png", "success_rate.png", "success_by_world.png", "reward_landscape.png",
                "trajectories_Env-3.png"] + [f"world_{w}.png" for w in WORLDS]
     for name in figures:

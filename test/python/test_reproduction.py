@@ -50,7 +50,7 @@ def ramp(reaching_at_episode, episodes=300):
 def fake_reproduction(tmp_path):
     """Two seeds per reward: standard converges at episodes 200 and 220, shaped at 120 and 140 (steps x100)."""
     (tmp_path / "settings.json").write_text(json.dumps({
-        "seeds": [0, 1], "steps": 30000, "config": "ddpg_td3.yaml", "worlds": list(WORLDS), "eval_episodes": 10,
+        "seeds": [0, 1], "steps": 30000, "config": "/somewhere/ddpg_td3.yaml", "ddpg": {"tau": 0.005}, "worlds": list(WORLDS), "eval_episodes": 10,
         "max_actions": 300, "robot_radius": ROSBOT.radius, "landscape_resolution": 0.25, "created": "today",
         "command": "rosrun rl_slam reproduce --out fake", "stage_wall_time_s": {"training": 3600.0, "evaluation": 60.0}}))
     for seed, (standard_at, shaped_at) in enumerate([(200, 120), (220, 140)]):
@@ -93,6 +93,7 @@ def test_report_has_every_table_and_figure(fake_reproduction):
     assert "| Env-1 | baseline (A* + DWA, known map) | **100.0% ± 0.0%** | 100%, 100% |" not in report  # one run
     assert "| Env-1 | baseline (A* + DWA, known map) | **100%** | 1 run | 73% |" in report
     assert "Env-3: shaped 70%–80%, standard 20%–30%: no overlap." in report
+    assert "`ddpg_td3.yaml` (differing from the paper's in tau 0.005 (paper: 0.001))" in report
     assert "reached 5 of 5 goals" in report and "reproduce command: training 1 h 00 min" in report
     figures = ["collision_ratio.png", "success_rate.png", "success_by_world.png", "reward_landscape.png",
                "trajectories_Env-3.png"] + [f"world_{w}.png" for w in WORLDS]

@@ -13,6 +13,7 @@ Folder layout (written by rl_slam.eval.reproduction):
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import platform
@@ -319,6 +320,15 @@ def _duration(seconds: float) -> str:
     return f"{hours} h {rest // 60:02d} min" if hours else f"{rest // 60} min {rest % 60:02d} s"
 
 
+def _ddpg_changes(ddpg: Dict[str, Any]) -> str:
+    """The run's DDPG parameters that are not the paper's, as 'name value (paper: value)'."""
+    from rl_slam.agent.params import DDPGParams
+
+    paper = dataclasses.asdict(DDPGParams())
+    changes = [f"{k} {v} (paper: {paper[k]})" for k, v in ddpg.items() if k in paper and paper[k] != v]
+    return "differing from the paper's in " + ", ".join(changes) if changes else "the paper's"
+
+
 def _training_times(root: Path) -> Dict[str, float]:
     times = {}
     for path in sorted((root / "train").glob("*/result.json")):
@@ -357,7 +367,8 @@ def write_report(root: Path) -> Path:
              f"Made by `{settings.get('command', 'rosrun rl_slam reproduce')}`.", "",
              f"Training: {settings.get('train_world', 'Env-1')}, {settings.get('steps', '?'):,} environment steps per "
              f"run, seeds {', '.join(map(str, seeds['shaped']))} (shaped) and "
-             f"{', '.join(map(str, seeds['standard']))} (standard), DDPG parameters `{settings.get('config')}`, "
+             f"{', '.join(map(str, seeds['standard']))} (standard), DDPG parameters "
+             f"`{Path(settings.get('config', '?')).name}` ({_ddpg_changes(settings.get('ddpg', {}))}), "
              "the ROS-free environment with the ground-truth map (P = 1). Evaluation: map-less, on each world's "
              f"fixed list of {settings.get('eval_episodes', 100)} targets, at most {settings.get('max_actions', 300)} "
              "actions, success = goal reached without a collision. The paper's numbers are its single runs.", "",

@@ -55,8 +55,9 @@ class ReproductionSettings:
             raise ReproductionError("seeds must be given, and steps, eval_episodes, max_actions and jobs be >= 1")
 
 
-# Settings that change what a finished run means: a folder made with other values cannot be continued.
-_BINDING = ("steps", "config", "train_world", "eval_episodes", "max_actions")
+# Settings that change what a finished run means: a folder made with other values cannot be continued. "ddpg" is the
+# content of the config file (its path may differ between checkouts).
+_BINDING = ("steps", "ddpg", "train_world", "eval_episodes", "max_actions")
 
 
 def run_reproduction(root: Path, settings: ReproductionSettings, command: str = "",
@@ -66,7 +67,7 @@ def run_reproduction(root: Path, settings: ReproductionSettings, command: str = 
 
     root = Path(root)
     ddpg = dataclasses.asdict(load_params(settings.config))  # a bad config fails here, before any work
-    record = _open_settings(root, settings, command, ROSBOT.radius)
+    record = _open_settings(root, settings, ddpg, command, ROSBOT.radius)
     stages = [("training", lambda: _train_all(root, settings, ddpg, log)),
               ("evaluation", lambda: _evaluate_all(root, settings, log)),
               ("sequence", lambda: _drive_sequences(root, settings, log))]
@@ -80,15 +81,16 @@ def run_reproduction(root: Path, settings: ReproductionSettings, command: str = 
     return report
 
 
-def _open_settings(root: Path, settings: ReproductionSettings, command: str, robot_radius: float) -> Dict[str, Any]:
+def _open_settings(root: Path, settings: ReproductionSettings, ddpg: Dict[str, Any], command: str,
+                   robot_radius: float) -> Dict[str, Any]:
     path = root / "settings.json"
-    values = {**dataclasses.asdict(settings), "robot_radius": robot_radius}
+    values = {**dataclasses.asdict(settings), "ddpg": ddpg, "robot_radius": robot_radius}
     if path.is_file():
         record = json.loads(path.read_text())
         changed = [k for k in _BINDING if record.get(k) != values[k]]
         if changed:
-            raise ReproductionError(f"{root} was made with other settings ({', '.join(f'{k}: {record.get(k)}' for k in changed)}): "
-                                    "give those again, or another --out")
+            raise ReproductionError(f"{root} was made with other settings ({', '.join(changed)}): give those again, "
+                                    "or another --out")
         record.update(values)
     else:
         root.mkdir(parents=True, exist_ok=True)

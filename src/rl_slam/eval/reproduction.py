@@ -18,6 +18,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
+from rl_slam.agent.ddpg import configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.package_paths import shipped_dir
 
@@ -66,6 +67,7 @@ def run_reproduction(root: Path, settings: ReproductionSettings, command: str = 
     from rl_slam.sim.robot import ROSBOT
 
     root = Path(root)
+    configure_torch()  # the evaluations run here: with torch's default threads a busy 2-core machine crawls
     ddpg = dataclasses.asdict(load_params(settings.config))  # a bad config fails here, before any work
     record = _open_settings(root, settings, ddpg, command, ROSBOT.radius)
     stages = [("training", lambda: _train_all(root, settings, ddpg, log)),

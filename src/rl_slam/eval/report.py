@@ -19,6 +19,7 @@ import math
 import platform
 import re
 import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -165,8 +166,9 @@ def convergence_lines(results: ReproductionResults) -> List[str]:
     lines.append("")
     if means["standard"] and means["shaped"] is not None:
         reduction = 1.0 - means["shaped"] / means["standard"]
-        lines.append(f"The shaped reward converges in **{reduction:.1%} fewer** environment steps than the standard "
-                     f"one (the paper: {PAPER_CONVERGENCE_REDUCTION:.1%}).")
+        lines.append(f"The shaped reward converges in **{abs(reduction):.1%} {'fewer' if reduction >= 0 else 'more'}"
+                     f"** environment steps than the standard one (the paper: {PAPER_CONVERGENCE_REDUCTION:.1%} "
+                     "fewer).")
     else:
         lines.append("No reduction can be given: a run did not reach the level within its budget.")
     return lines
@@ -180,10 +182,13 @@ def spread_lines(results: ReproductionResults) -> List[str]:
         standard = [s["success_ratio"] for _, s in results.evaluation["standard"].get(world, [])]
         if not shaped or not standard:
             continue
+        if len(shaped) < 2 or len(standard) < 2:
+            lines.append(f"- {world}: shaped {np.mean(shaped):.0%}, standard {np.mean(standard):.0%}: one seed, no "
+                         "spread to compare.")
+            continue
         separated = min(shaped) > max(standard)
         lines.append(f"- {world}: shaped {min(shaped):.0%}–{max(shaped):.0%}, standard {min(standard):.0%}–"
-                     f"{max(standard):.0%}: {'no overlap' if separated else 'the spreads overlap'}"
-                     f"{' (one seed: no spread)' if len(shaped) < 2 or len(standard) < 2 else ''}.")
+                     f"{max(standard):.0%}: {'no overlap' if separated else 'the spreads overlap'}.")
     return lines
 
 
@@ -295,8 +300,8 @@ def machine_lines() -> List[str]:
     versions = {"python": platform.python_version()}
     for module in ("numpy", "torch", "pybullet", "gymnasium", "matplotlib"):
         try:
-            versions[module] = __import__(module).__version__
-        except (ImportError, AttributeError):
+            versions[module] = metadata.version(module)
+        except metadata.PackageNotFoundError:
             versions[module] = "not installed"
     cpu = "unknown CPU"
     cpuinfo = Path("/proc/cpuinfo")

@@ -120,7 +120,8 @@ def n_step_episode(n_step, end):
         writer.add(np.array([t]), np.zeros(2), float(t + 1), np.array([t + 1]),
                    terminated=last and end == "terminal", truncated=last and end == "truncated")
     n = len(buffer)
-    return {key: getattr(buffer, key)[:n].tolist() for key in ("states", "rewards", "next_states", "terminals", "steps")}
+    keys = ("states", "rewards", "next_states", "terminals", "steps")
+    return {key: getattr(buffer, key)[:n].tolist() for key in keys}
 
 
 def test_n_step_returns_sum_discounted_rewards_and_shorten_at_the_end():

@@ -50,9 +50,10 @@ def ramp(reaching_at_episode, episodes=300):
 def fake_reproduction(tmp_path):
     """Two seeds per reward: standard converges at episodes 200 and 220, shaped at 120 and 140 (steps x100)."""
     (tmp_path / "settings.json").write_text(json.dumps({
-        "seeds": [0, 1], "steps": 30000, "config": "/somewhere/ddpg_td3.yaml", "ddpg": {"tau": 0.005}, "worlds": list(WORLDS), "eval_episodes": 10,
-        "max_actions": 300, "robot_radius": ROSBOT.radius, "landscape_resolution": 0.25, "created": "today",
-        "command": "rosrun rl_slam reproduce --out fake", "stage_wall_time_s": {"training": 3600.0, "evaluation": 60.0}}))
+        "seeds": [0, 1], "steps": 30000, "config": "/somewhere/ddpg_td3.yaml", "ddpg": {"tau": 0.005},
+        "worlds": list(WORLDS), "eval_episodes": 10, "max_actions": 300, "robot_radius": ROSBOT.radius,
+        "landscape_resolution": 0.25, "created": "today", "command": "rosrun rl_slam reproduce --out fake",
+        "stage_wall_time_s": {"training": 3600.0, "evaluation": 60.0}}))
     for seed, (standard_at, shaped_at) in enumerate([(200, 120), (220, 140)]):
         write_training_log(tmp_path / "train" / f"standard-seed{seed}" / "episodes.csv", ramp(standard_at))
         write_training_log(tmp_path / "train" / f"shaped-seed{seed}" / "episodes.csv", ramp(shaped_at))

@@ -140,8 +140,9 @@ class DDPGAgent:
         return pairs
 
     def _target_q(self, batch: Dict[str, np.ndarray]) -> torch.Tensor:
-        """r + gamma^k * Q'(s', pi'(s')) for non-terminal s', k steps after s (1, or up to n_step); with twin critics the smaller of the two target
-        critics, and with target_noise a clipped Gaussian on pi'(s') (TD3, Fujimoto et al. 2018)."""
+        """r + gamma^k * Q'(s', pi'(s')) for non-terminal s', k steps after s (1, or up to n_step); with twin
+        critics the smaller of the two target critics, and with target_noise a clipped Gaussian on pi'(s') (TD3,
+        Fujimoto et al. 2018)."""
         rewards = torch.as_tensor(batch["rewards"])
         next_states = torch.as_tensor(batch["next_states"])
         discount = (1.0 - torch.as_tensor(batch["terminals"])) * self.params.gamma ** torch.as_tensor(batch["steps"])

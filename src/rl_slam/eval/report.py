@@ -364,7 +364,8 @@ def write_report(root: Path) -> Path:
     for name in results.worlds:
         render_world(load_world(name), figures / f"world_{name}.png", settings.get("robot_radius"))
     sequence_world = settings.get("sequence_world", "Env-3")
-    trajectory, sequence_notes = _trajectory_figure(results, sequence_world, figures / f"trajectories_{sequence_world}.png")
+    trajectory, sequence_notes = _trajectory_figure(results, sequence_world,
+                                                    figures / f"trajectories_{sequence_world}.png")
 
     seeds = {reward: results.seeds(reward) for reward in REWARDS}
     stages = settings.get("stage_wall_time_s", {})

@@ -107,8 +107,8 @@ def _open_settings(root: Path, settings: ReproductionSettings, ddpg: Dict[str, A
 
 
 def _train_command(settings: ReproductionSettings, reward: str, seed: int, out: Path) -> List[str]:
-    command = [sys.executable, "-m", "rl_slam.eval.training_run", "--out", str(out), "--steps", str(settings.steps), "--seed", str(seed),
-               "--world", settings.train_world, "--config", settings.config,
+    command = [sys.executable, "-m", "rl_slam.eval.training_run", "--out", str(out), "--steps", str(settings.steps),
+               "--seed", str(seed), "--world", settings.train_world, "--config", settings.config,
                "--eval-episodes", str(settings.eval_episodes)]
     if reward == "standard":
         command.append("--standard")

@@ -88,12 +88,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     targets = dataclasses.replace(targets, pairs=targets.pairs[:args.eval_episodes])
     eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
     result = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, args.out / "eval", 300, args.eval_seed)
-    summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg), "env_steps": counters["env_steps"],
+    summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),
+               "env_steps": counters["env_steps"],
                "train_s": round(counters["wall_time_s"], 1), "eval": result, "world": args.world, "seed": args.seed}
     (args.out / "result.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(json.dumps(summary))
     return 0
-
 
 
 if __name__ == "__main__":  # what reproduce's training processes run

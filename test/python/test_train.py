@@ -1,5 +1,6 @@
 import csv
 
+import numpy as np
 
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
@@ -49,3 +50,21 @@ def test_resumed_run_equals_an_uninterrupted_one(tmp_path):
 def test_same_seed_same_run(tmp_path):
     assert strip_timing(run(tmp_path / "a", 3)[1]) == strip_timing(run(tmp_path / "b", 3)[1])
     assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])
+
+
+class AlwaysReached:
+    """Every episode reaches its goal at the first step: the success rate is 1 as soon as 100 episodes exist."""
+
+    def reset(self, seed=None):
+        return np.zeros(44, dtype=np.float32), {}
+
+    def step(self, action):
+        return np.zeros(44, dtype=np.float32), 1.0, True, False, {"outcome": 1}
+
+
+def test_the_actor_of_the_best_100_episode_window_is_kept(tmp_path):
+    agent = DDPGAgent(44, PARAMS, seed=0)
+    counters = train(AlwaysReached(), agent, 102, tmp_path, seed=0, log=lambda _: None)
+    # First full window of 100 episodes at 100 %: saved then, and not replaced by a later equal one.
+    assert counters["best"] == {"success_rate_100": 1.0, "episode": 100, "env_steps": 100}
+    assert (tmp_path / "actor_best.pt").is_file()

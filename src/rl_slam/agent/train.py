@@ -11,7 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Deque, Dict, Optional
 
-from .ddpg import DDPGAgent
+from .ddpg import DDPGAgent, save_atomically
 
 EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
                    "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s", "steps_per_s"]
@@ -28,8 +28,10 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
           log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
-    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end) and, with `tensorboard`, event files
-    in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters.
+    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_best.pt (the actor
+    at the highest success rate over the last 100 training episodes so far, counters["best"] says when: training
+    can collapse late) and, with `tensorboard`, event files in output_dir/tensorboard (rollout/, train/, slam/, time/
+    keys over environment steps). Returns the counters.
 
     The DDPG update of each step runs on a worker thread while the environment executes the step's action (the
     simulator, mapper and reward server of a ROS stack then work on the other core); the update samples the
@@ -117,6 +119,11 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
         if events is not None:
             _log_scalars(events, row, counters["env_steps"])
+        best = counters.get("best", {}).get("success_rate_100", 0.0)
+        if len(outcomes) == outcomes.maxlen and row["success_rate_100"] > best:
+            save_atomically(agent.actor.state_dict(), output_dir / "actor_best.pt")
+            counters["best"] = {"success_rate_100": row["success_rate_100"], "episode": counters["episodes"],
+                                "env_steps": counters["env_steps"]}
         last = counters["episodes"] == episodes or (max_env_steps is not None
                                                     and counters["env_steps"] >= max_env_steps)
         if counters["episodes"] % log_every == 0 or last:

@@ -18,7 +18,7 @@ from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
-from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir
+from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
 from rl_slam.eval.targets import targets_for
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
@@ -110,6 +110,11 @@ def main() -> None:
                       seed=p.eval_seed)
     evaluation = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, output_dir / "eval", p.eval_max_steps,
                                  p.eval_seed)
+    best = None
+    if "best" in counters:  # the actor of the best training window, on the same targets
+        best = {**counters["best"], **evaluate_to_dir(
+            eval_env, ActorPolicy(load_actor(output_dir / "actor_best.pt", p.config or None)), targets,
+            output_dir / "eval_best", p.eval_max_steps, p.eval_seed)}
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
                "episodes": counters["episodes"],
@@ -117,7 +122,7 @@ def main() -> None:
                "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
-               "eval": evaluation, "actor": str(output_dir / "actor.pt"), "plots": [str(x) for x in plots],
+               "eval": evaluation, "eval_best": best, "actor": str(output_dir / "actor.pt"), "plots": [str(x) for x in plots],
                "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
     write_json(output_dir / "summary.json", summary)
     actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])
@@ -125,4 +130,7 @@ def main() -> None:
     rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, %s; %s",
                   summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
                   100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
+    if best is not None:
+        rospy.loginfo("ddpg_agent: actor_best.pt (episode %d, %.0f %% training success): success %.0f %%",
+                      best["episode"], 100 * best["success_rate_100"], 100 * best["success_ratio"])
     rospy.signal_shutdown("training finished")

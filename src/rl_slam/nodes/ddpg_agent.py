@@ -122,7 +122,8 @@ def main() -> None:
                "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
-               "eval": evaluation, "eval_best": best, "actor": str(output_dir / "actor.pt"), "plots": [str(x) for x in plots],
+               "eval": evaluation, "eval_best": best, "actor": str(output_dir / "actor.pt"),
+               "plots": [str(x) for x in plots],
                "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
     write_json(output_dir / "summary.json", summary)
     actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])

@@ -233,7 +233,7 @@ def _evaluate_all(root: Path, settings: ReproductionSettings, log: Callable[[str
             continue
         env = _eval_env(settings, world_name)
         targets = targets_for(env.simulator.world, ROSBOT)
-        targets = dataclasses.replace(targets, pairs=targets.pairs[:settings.eval_episodes])
+        targets = targets.first(settings.eval_episodes)
         summary = evaluate_to_dir(env, make_policy(), targets, out, settings.max_actions, seed=0)
         env.close()
         log(f"reproduce: evaluation {number}/{len(jobs)}: {name} on {world_name}: "

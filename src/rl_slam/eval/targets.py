@@ -63,6 +63,10 @@ class TargetList:
     pairs: Tuple[TargetPair, ...]
     sequence: Optional[TargetSequence] = None
 
+    def first(self, count: Optional[int]) -> "TargetList":
+        """The list cut to its first `count` pairs (None: all), as evaluations on fewer targets use it."""
+        return self if count is None else replace(self, pairs=self.pairs[:count])
+
 
 def draw_targets(world: World, robot_radius: float, count: int = 100, seed: int = DEFAULT_SEED) -> TargetList:
     """`count` start/goal pairs from EpisodeSampler (goals >= MIN_GOAL_DISTANCE from the start, a collision-free

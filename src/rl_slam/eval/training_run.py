@@ -85,7 +85,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1
     targets = targets_for(world, ROSBOT)
-    targets = dataclasses.replace(targets, pairs=targets.pairs[:args.eval_episodes])
+    targets = targets.first(args.eval_episodes)
     eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
     result = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),

@@ -3,7 +3,6 @@ and writes OUTPUT_DIR/{episodes.csv, checkpoint.pt, actor.pt, summary.json, *.pn
 
 from __future__ import annotations
 
-import dataclasses
 import platform
 import subprocess
 from dataclasses import dataclass
@@ -105,7 +104,7 @@ def main() -> None:
     # `rosrun rl_slam evaluate` and the baseline use): the policy sees only laser, goal and last action.
     world, robot = load_world(world_name), get_robot(robot_name)
     targets = targets_for(world, robot)
-    targets = dataclasses.replace(targets, pairs=targets.pairs[:p.eval_episodes])
+    targets = targets.first(p.eval_episodes)
     eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
                       seed=p.eval_seed)
     evaluation = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, output_dir / "eval", p.eval_max_steps,

@@ -14,7 +14,6 @@ bridge published none).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import threading
 import time
@@ -218,7 +217,7 @@ def main() -> None:
         world = load_world(rospy.get_param("sim_bridge/world", "Env-1"))
         robot = get_robot(rospy.get_param("sim_bridge/robot", "rosbot"))
         targets = targets_for(world, robot, params.targets or None)
-        targets = dataclasses.replace(targets, pairs=targets.pairs[:params.episodes])
+        targets = targets.first(params.episodes)
         output_dir = Path(params.output_dir).expanduser()
         rospy.loginfo("evaluator: %s on %d pairs of %s through the move_base action, seed %d, into %s",
                       params.planner, len(targets.pairs), world.name, params.seed, output_dir)

@@ -104,6 +104,7 @@ void RbpfMapper::Reset() {
   particles_.clear();
   online_trajectory_.clear();
   has_first_scan_ = false;
+  pending_relocalization_.reset();
   beam_count_ = 0;
   best_particle_ = 0;
   linear_distance_since_update_ = 0.0;
@@ -113,6 +114,10 @@ void RbpfMapper::Reset() {
   last_neff_ = 0.0;
   last_weight_entropy_ = 0.0;
   ++num_resets_;
+}
+
+void RbpfMapper::Relocalize(const Pose2d& laser_pose_in_map) {
+  pending_relocalization_ = laser_pose_in_map;
 }
 
 RbpfMapper::PreparedScan RbpfMapper::PrepareScan(const RangeScan& scan) const {
@@ -224,7 +229,8 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
 
   if (!has_first_scan_) {
     if (!has_usable_beams) return AddScanStatus::kNoUsableBeams;
-    Particle first{odom_pose, GridMap(options_.grid), 0.0, 0.0, nullptr};
+    Particle first{pending_relocalization_.value_or(odom_pose), GridMap(options_.grid), 0.0, 0.0, nullptr};
+    pending_relocalization_.reset();
     particles_.assign(1, first);
     IntegrateIntoMaps(prepared);
     particles_.resize(options_.num_particles, particles_[0]);  // all share one map
@@ -240,14 +246,20 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
     return was_reset ? AddScanStatus::kIntegratedAfterReset : AddScanStatus::kIntegrated;
   }
 
-  // Motion on every accepted reading, as gmapping: the noise follows each
-  // odometry increment. Drawn sequentially so the stream is thread-independent.
-  for (Particle& particle : particles_) {
-    particle.pose = motion_model_.Sample(particle.pose, last_odom_pose_, odom_pose, rng_);
+  const bool relocalized = pending_relocalization_.has_value();
+  if (relocalized) {
+    for (Particle& particle : particles_) particle.pose = *pending_relocalization_;
+    pending_relocalization_.reset();
+  } else {
+    // Motion on every accepted reading, as gmapping: the noise follows each
+    // odometry increment. Drawn sequentially so the stream is thread-independent.
+    for (Particle& particle : particles_) {
+      particle.pose = motion_model_.Sample(particle.pose, last_odom_pose_, odom_pose, rng_);
+    }
+    const Pose2d increment = Between(last_odom_pose_, odom_pose);
+    linear_distance_since_update_ += std::hypot(increment.x, increment.y);
+    angular_distance_since_update_ += std::abs(increment.theta);
   }
-  const Pose2d increment = Between(last_odom_pose_, odom_pose);
-  linear_distance_since_update_ += std::hypot(increment.x, increment.y);
-  angular_distance_since_update_ += std::abs(increment.theta);
   last_odom_pose_ = odom_pose;
   newest_time_ = std::max(newest_time_, scan.timestamp_seconds);
   if (!has_usable_beams) return AddScanStatus::kNoUsableBeams;
@@ -257,7 +269,7 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
   const bool waited_enough = options_.temporal_update_seconds >= 0.0 &&
                              scan.timestamp_seconds - last_update_time_ >
                                  options_.temporal_update_seconds;
-  if (!moved_enough && !waited_enough) return AddScanStatus::kBelowUpdateThresholds;
+  if (!moved_enough && !waited_enough && !relocalized) return AddScanStatus::kBelowUpdateThresholds;
 
   executor_->ParallelFor(static_cast<int>(particles_.size()), [&](int i) {
     Particle& particle = particles_[i];

@@ -45,6 +45,7 @@ MapperRos::MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh)
   map_metadata_publisher_ = nh_.advertise<nav_msgs::MapMetaData>(kMapMetadataTopic, 1, /*latch=*/true);
   entropy_publisher_ = private_nh_.advertise<std_msgs::Float64>(kEntropyTopic, 1, /*latch=*/true);
   posterior_publisher_ = private_nh_.advertise<MapPosterior>(kPosteriorTopic, 1, /*latch=*/true);
+  initial_pose_subscriber_ = nh_.subscribe(kInitialPoseTopic, 5, &MapperRos::OnInitialPose, this);
   dynamic_map_service_ = nh_.advertiseService(kDynamicMapService, &MapperRos::OnDynamicMap, this);
   reset_service_ = private_nh_.advertiseService(kResetService, &MapperRos::OnReset, this);
 
@@ -72,6 +73,47 @@ void MapperRos::OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& m
                     options_.odom_frame.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec());
 }
 
+void MapperRos::OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+  if (msg->header.frame_id != options_.map_frame) {
+    ROS_WARN("mapper_node: initial pose in frame '%s' ignored: it must be in '%s'", msg->header.frame_id.c_str(),
+             options_.map_frame.c_str());
+    return;
+  }
+  const geometry_msgs::Pose& p = msg->pose.pose;
+  geometry_msgs::Transform as_transform;
+  as_transform.translation.x = p.position.x;
+  as_transform.translation.y = p.position.y;
+  as_transform.rotation = p.orientation;
+  const core::Pose2d base_in_map = ToPose2d(as_transform);
+  const double norm = std::hypot(std::hypot(p.orientation.x, p.orientation.y), std::hypot(p.orientation.z, p.orientation.w));
+  if (!base_in_map.IsFinite() || !(norm > 1e-6)) {
+    ROS_WARN("mapper_node: initial pose ignored: non-finite position or orientation, or a zero quaternion");
+    return;
+  }
+  pending_initial_pose_ = InitialPose{msg->header.stamp, base_in_map};
+  ROS_DEBUG("mapper_node: initial pose (%.3f, %.3f, %.3f) for the next scan", base_in_map.x, base_in_map.y,
+            base_in_map.theta);
+}
+
+void MapperRos::RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom) {
+  if (!pending_initial_pose_ || scan.header.stamp < pending_initial_pose_->stamp) return;
+  const InitialPose initial = *pending_initial_pose_;
+  pending_initial_pose_.reset();
+  // The pose is the base's at its stamp; the scan's laser pose follows by the odometry since then.
+  const ros::Time at = initial.stamp.isZero() ? scan.header.stamp : initial.stamp;
+  core::Pose2d base_in_odom;
+  try {
+    base_in_odom = ToPose2d(tf_buffer_.lookupTransform(options_.odom_frame, options_.base_frame, at).transform);
+  } catch (const tf2::TransformException& e) {
+    ROS_WARN("mapper_node: initial pose dropped: %s", e.what());
+    return;
+  }
+  const core::Pose2d map_to_odom = core::Compose(initial.base_in_map, core::Between(base_in_odom, core::Pose2d{}));
+  mapper_->Relocalize(core::Compose(map_to_odom, laser_in_odom));
+  ROS_INFO("mapper_node: relocalized at (%.3f, %.3f, %.3f) in %s", initial.base_in_map.x, initial.base_in_map.y,
+           initial.base_in_map.theta, options_.map_frame.c_str());
+}
+
 void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   if (++scans_received_ % options_.throttle_scans != 0) return;
   core::RangeScan scan;
@@ -88,6 +130,7 @@ void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: %s: scan skipped", e.what());
     return;
   }
+  RelocalizeBefore(*msg, laser_in_odom);
   const core::AddScanStatus status = mapper_->AddScan(scan, laser_in_odom);
   if (status == core::AddScanStatus::kIntegratedAfterReset) {
     ROS_WARN("mapper_node: time went back by more than %.1f s (a restarted bag?): started a new map",
@@ -177,6 +220,7 @@ bool MapperRos::OnDynamicMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Respo
 
 bool MapperRos::OnReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
   mapper_->Reset();
+  pending_initial_pose_.reset();
   map_to_odom_ = core::Pose2d{};
   map_published_ = false;
   posterior_sequence_ = 0;

@@ -3,9 +3,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <message_filters/subscriber.h>
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -31,6 +33,9 @@ class MapperRos {
 
  private:
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
+  // Hands a pending initial pose to the core if `scan` is the first scan at or after its stamp.
+  void RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom);
   void OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& msg,
                               tf2_ros::filter_failure_reasons::FilterFailureReason reason);
   bool OnDynamicMap(nav_msgs::GetMap::Request& request, nav_msgs::GetMap::Response& response);
@@ -58,11 +63,17 @@ class MapperRos {
   ros::Publisher map_metadata_publisher_;
   ros::Publisher entropy_publisher_;
   ros::Publisher posterior_publisher_;
+  ros::Subscriber initial_pose_subscriber_;
   ros::ServiceServer dynamic_map_service_;
   ros::ServiceServer reset_service_;
   std::unique_ptr<dynamic_reconfigure::Server<MapperConfig>> reconfigure_server_;
 
   core::Pose2d map_to_odom_;  // identity until the first integrated scan
+  struct InitialPose {
+    ros::Time stamp;          // zero: the next scan, whenever it was taken
+    core::Pose2d base_in_map;
+  };
+  std::optional<InitialPose> pending_initial_pose_;
   int64_t scans_received_ = 0;
   nav_msgs::OccupancyGrid published_map_;  // the last map on the topic, answered by dynamic_map
   bool map_published_ = false;

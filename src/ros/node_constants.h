@@ -8,6 +8,8 @@ constexpr char kScanTopic[] = "scan";
 constexpr char kMapTopic[] = "map";
 constexpr char kMapMetadataTopic[] = "map_metadata";
 constexpr char kDynamicMapService[] = "dynamic_map";
+// As amcl and slam_toolbox (RViz's "2D Pose Estimate").
+constexpr char kInitialPoseTopic[] = "initialpose";
 // Private (~) names.
 constexpr char kEntropyTopic[] = "entropy";
 constexpr char kPosteriorTopic[] = "map_posterior";

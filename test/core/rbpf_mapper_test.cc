@@ -234,6 +234,62 @@ TEST(RbpfMapperTest, ProcessesOnlyAfterEnoughMotionOrTime) {
             AddScanStatus::kIntegrated);
 }
 
+// A simulator's episode reset: the robot jumps to another pose and its odometry restarts from there. Told the
+// new pose, the filter matches on in the map it has; not told, it follows the odometry's jump into the wrong place.
+TEST(RbpfMapperTest, RelocalizeAfterATeleportKeepsTheMap) {
+  const SimulatedRun& run = Loop();
+  const auto room = testing::SyntheticRoom();
+  const size_t mapped = run.scans.size() / 2;
+  auto map_half_the_loop = [&](RbpfMapper* mapper) {
+    for (size_t i = 0; i < mapped; ++i) mapper->AddScan(run.scans[i], run.odometry[i]);
+  };
+  const Pose2d teleported{0.5, 2.5, -1.0};  // seen from the first half's map
+  const Pose2d odometry_restart{0.0, 0.0, 0.0};
+  const double time = 1000.0;
+
+  RbpfMapper told(TestOptions());
+  map_half_the_loop(&told);
+  const int64_t integrated_before = told.Stats().num_scans_integrated;
+  told.Relocalize(teleported);
+  EXPECT_EQ(told.AddScan(testing::SimulateScan(room, teleported, time), odometry_restart),
+            AddScanStatus::kIntegrated);  // at once, though odometry saw no motion
+  Pose2d truth = teleported, odometry = odometry_restart;
+  for (int step = 1; step <= 20; ++step) {  // drive on 1 m: the filter tracks from the new pose
+    const Pose2d increment{0.05, 0.0, 0.0};
+    truth = Compose(truth, increment);
+    odometry = Compose(odometry, increment);
+    told.AddScan(testing::SimulateScan(room, truth, time + 0.1 * step), odometry);
+  }
+  const Pose2d estimate = told.BestPose();
+  EXPECT_LT(std::hypot(estimate.x - truth.x, estimate.y - truth.y), 0.1);
+  EXPECT_LT(std::abs(NormalizeAngle(estimate.theta - truth.theta)), 0.05);
+  const MapperStats stats = told.Stats();
+  EXPECT_EQ(stats.num_resets, 0);
+  EXPECT_GT(stats.num_scans_integrated, integrated_before + 1);  // the map grew on, not restarted
+
+  RbpfMapper not_told(TestOptions());
+  map_half_the_loop(&not_told);
+  not_told.AddScan(testing::SimulateScan(room, teleported, time), odometry_restart);
+  const Pose2d lost = not_told.BestPose();
+  EXPECT_GT(std::hypot(lost.x - teleported.x, lost.y - teleported.y), 1.0);
+}
+
+TEST(RbpfMapperTest, RelocalizeBeforeTheFirstScanPlacesTheMapFrame) {
+  RbpfMapper mapper(TestOptions());
+  const auto room = testing::SyntheticRoom();
+  const Pose2d in_map{1.0, -0.5, 0.3};
+  mapper.Relocalize(in_map);
+  EXPECT_EQ(mapper.AddScan(testing::SimulateScan(room, in_map, 0.0), Pose2d{}), AddScanStatus::kIntegrated);
+  EXPECT_EQ(mapper.BestPose().x, in_map.x);
+  EXPECT_EQ(mapper.BestPose().theta, in_map.theta);
+
+  RbpfMapper reset(TestOptions());  // a reset forgets a pending relocalization
+  reset.Relocalize(in_map);
+  reset.Reset();
+  reset.AddScan(testing::SimulateScan(room, in_map, 0.0), Pose2d{});
+  EXPECT_EQ(reset.BestPose().x, 0.0);
+}
+
 TEST(RbpfMapperTest, TunableOptionsChangeWhileMappingOthersNeedANewMapper) {
   MapperOptions options = TestOptions();
   options.linear_update_meters = 0.5;

@@ -10,8 +10,8 @@ import dynamic_reconfigure.client
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import Point, Pose2D, Twist
-from nav_msgs.msg import OccupancyGrid
+from geometry_msgs.msg import Point, Pose2D, PoseWithCovarianceStamped, Twist
+from nav_msgs.msg import OccupancyGrid, Odometry
 from nav_msgs.srv import GetMap
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -30,16 +30,19 @@ class MapperNodeTest(unittest.TestCase):
         cls.latest = {}
         cls.history = {}
         cls.lock = threading.Lock()
-        for name, kind in (("map", OccupancyGrid), ("mapper/map_posterior", MapPosterior),
-                           ("mapper/entropy", Float64), ("sim_bridge/episode_status", EpisodeStatus)):
-            rospy.Subscriber(name, kind, cls._store, callback_args=name, queue_size=10)
+        subscribers = [rospy.Subscriber(name, kind, cls._store, callback_args=name, queue_size=10)
+                       for name, kind in (("map", OccupancyGrid), ("mapper/map_posterior", MapPosterior),
+                                          ("mapper/entropy", Float64), ("sim_bridge/episode_status", EpisodeStatus),
+                                          ("sim_bridge/ground_truth", Odometry))]
         cls.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=10)
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
         rospy.wait_for_service("mapper/reset", timeout=TIMEOUT)
         cls.reset_episode = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0)
+        # Messages published before a subscriber connects are lost: wait for every connection.
+        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0
+                        and all(s.get_num_connections() > 0 for s in subscribers))
 
     @classmethod
     def _store(cls, msg, name):
@@ -56,6 +59,17 @@ class MapperNodeTest(unittest.TestCase):
             before = self.get("sim_bridge/episode_status")
             self.cmd_pub.publish(Twist(linear=Point(v, 0, 0), angular=Point(0, 0, w)))
             self.assertTrue(wait_for(lambda: self.get("sim_bridge/episode_status") is not before))
+
+    @staticmethod
+    def distance(transform, truth):
+        return math.hypot(transform.translation.x - truth.pose.pose.position.x,
+                          transform.translation.y - truth.pose.pose.position.y)
+
+    def filter_error(self, truth):
+        """Distance (m) of the filter's base_link in map from the true pose at the same stamp."""
+        self.assertTrue(wait_for(lambda: self.tf_buffer.can_transform("map", "base_link", truth.header.stamp)),
+                        "no map -> base_link")
+        return self.distance(self.tf_buffer.lookup_transform("map", "base_link", truth.header.stamp).transform, truth)
 
     def start(self):
         response = self.reset_episode(ResetEpisodeRequest(set_start=True, start=Pose2D(-2.0, -1.2, 0.0),
@@ -88,10 +102,8 @@ class MapperNodeTest(unittest.TestCase):
         self.assertLess(max(abs(y) for y in posterior.occupied_y), 2.6)
         self.assertTrue(wait_for(lambda: self.get("mapper/entropy") is not None))
 
-        stamp = self.get("sim_bridge/episode_status").header.stamp
-        self.assertTrue(wait_for(lambda: self.tf_buffer.can_transform("map", "odom", stamp)), "no map -> odom")
-        correction = self.tf_buffer.lookup_transform("map", "odom", stamp).transform.translation
-        self.assertLess(math.hypot(correction.x, correction.y), 0.5)
+        # The filter's pose (map -> odom -> base_link) follows the truth while the odometry drifts.
+        self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
 
         # The mapper may still integrate the last scans of the drive: the service must settle on the
         # map last published on the topic.
@@ -121,6 +133,34 @@ class MapperNodeTest(unittest.TestCase):
             self.history["mapper/entropy"] = []
         self.drive(30, v=0.2, w=0.0)  # 0.6 m straight: several scans at the new 0.1 m threshold
         self.assertTrue(wait_for(lambda: len(self.history["mapper/entropy"]) >= 3))
+
+    def test_4_teleporting_resets_do_not_lose_the_filter(self):
+        # Each reset puts the robot metres away and restarts its odometry there; the bridge's initialpose tells
+        # the mapper, which must go on tracking in the map it has (without it, the filter is lost within a few
+        # episodes and the shaped reward's goal distance with it).
+        starts = [Pose2D(2.2, -1.5, 2.5), Pose2D(-2.2, 1.5, -0.7), Pose2D(1.0, 1.6, -2.0), Pose2D(-0.5, -1.5, 1.2),
+                  Pose2D(2.3, 0.2, 3.0), Pose2D(-2.3, -0.3, 0.3)]
+        for start in starts:
+            response = self.reset_episode(ResetEpisodeRequest(set_start=True, start=start, set_goal=True,
+                                                              goal=Point(0.0, 0.2, 0.0)))
+            self.assertTrue(response.success, response.message)
+            self.drive(100, v=0.15, w=0.6)  # the odometry's heading drifts: see mapper_node.test
+            error = self.filter_error(self.get("sim_bridge/ground_truth"))
+            self.assertLess(error, 0.1, f"filter {error:.2f} m off after a reset to {start}")
+
+    def test_5_bad_initial_poses_are_ignored(self):
+        publisher = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=2)
+        self.assertTrue(wait_for(lambda: publisher.get_num_connections() > 0))  # the mapper
+        in_odom = PoseWithCovarianceStamped()
+        in_odom.header.frame_id = "odom"
+        in_odom.pose.pose.position.x, in_odom.pose.pose.orientation.w = 1.5, 1.0
+        not_finite = PoseWithCovarianceStamped()
+        not_finite.header.frame_id = "map"
+        not_finite.pose.pose.position.x, not_finite.pose.pose.orientation.w = float("nan"), 1.0
+        for pose in (in_odom, not_finite):
+            publisher.publish(pose)
+            self.drive(10, v=0.1, w=0.5)
+            self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import unittest
 import rospy
 import rostest
 import tf2_ros
-from geometry_msgs.msg import Point, Pose2D, PoseStamped, Twist
+from geometry_msgs.msg import Point, Pose2D, PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
@@ -31,7 +31,8 @@ class SimBridgeTest(unittest.TestCase):
         cls.lock = threading.Lock()
         topics = {"scan": LaserScan, "agent_scan": LaserScan, "odom": Odometry,
                   "sim_bridge/ground_truth": Odometry, "sim_bridge/episode_status": EpisodeStatus,
-                  "sim_bridge/goal": PoseStamped, "sim_bridge/markers": MarkerArray}
+                  "sim_bridge/goal": PoseStamped, "sim_bridge/markers": MarkerArray,
+                  "initialpose": PoseWithCovarianceStamped}
         cls.subscribers = [rospy.Subscriber(name, kind, cls._store, callback_args=name, queue_size=100)
                            for name, kind in topics.items()]
         cls.subscribers.append(rospy.Subscriber("/clock", Clock, cls._on_clock, queue_size=1000))
@@ -39,7 +40,9 @@ class SimBridgeTest(unittest.TestCase):
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
         cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
         cls.load_world = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)
-        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0)
+        # Messages published before a subscriber connects are lost: wait for every connection.
+        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0
+                        and all(s.get_num_connections() > 0 for s in cls.subscribers))
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
@@ -75,7 +78,7 @@ class SimBridgeTest(unittest.TestCase):
     def test_topics_types_and_frames(self):
         self.start_episode()
         self.step()
-        self.assertTrue(wait_for(lambda: len(self.latest) == 7), f"missing topics: {sorted(self.latest)}")
+        self.assertTrue(wait_for(lambda: len(self.latest) == 8), f"missing topics: {sorted(self.latest)}")
         with self.lock:
             latest = dict(self.latest)
         self.assertEqual(latest["scan"].header.frame_id, "laser")
@@ -126,6 +129,13 @@ class SimBridgeTest(unittest.TestCase):
         self.assertAlmostEqual(response.goal.x, 2.3)
         self.assertTrue(wait_for(lambda: "sim_bridge/ground_truth" in self.latest
                                  and abs(self.latest["sim_bridge/ground_truth"].pose.pose.position.x + 2.3) < 1e-6))
+        # The teleport is announced to the mapper: the true start pose, in the room's frame, at the reset's stamp.
+        self.assertTrue(wait_for(lambda: "initialpose" in self.latest
+                                 and self.latest["initialpose"].header.stamp == self.status().header.stamp))
+        initial = self.latest["initialpose"]
+        self.assertEqual(initial.header.frame_id, "map")
+        self.assertAlmostEqual(initial.pose.pose.position.x, -2.3)
+        self.assertAlmostEqual(initial.pose.pose.orientation.w, 1.0)
 
     def test_reset_refuses_goal_inside_obstacle_or_outside_room(self):
         before = self.start_episode()

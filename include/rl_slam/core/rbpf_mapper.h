@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -85,8 +86,14 @@ class RbpfMapper {
   // The first integrated scan defines the map frame (map = odom there).
   AddScanStatus AddScan(const RangeScan& scan, const Pose2d& odom_pose);
 
-  // Drops all particles and maps; the next scan starts a new map.
+  // Drops all particles and maps (and a pending relocalization); the next scan starts a new map.
   void Reset();
+
+  // The robot was moved without its odometry seeing it (carried, or placed by a simulator's episode reset): the
+  // next accepted scan puts every particle at `laser_pose_in_map` instead of moving it by odometry, and is
+  // integrated whatever the update thresholds. Maps and weights are kept, so the map grows on. Before the first
+  // scan it places the first scan, and so the map frame, instead of map = odom there.
+  void Relocalize(const Pose2d& laser_pose_in_map);
 
   // Replaces the options that can change while mapping (update thresholds, resampling, motion noise, scan
   // matcher and weighting), keeping particles and maps. Throws std::invalid_argument if the options are invalid
@@ -137,6 +144,7 @@ class RbpfMapper {
   bool has_first_scan_ = false;
   size_t beam_count_ = 0;
   Pose2d last_odom_pose_;            // at the previous accepted scan
+  std::optional<Pose2d> pending_relocalization_;
   double linear_distance_since_update_ = 0.0;
   double angular_distance_since_update_ = 0.0;
   double last_update_time_ = 0.0;

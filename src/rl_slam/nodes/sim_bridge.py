@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import Point, Pose2D, PoseStamped, TransformStamped, Twist
+from geometry_msgs.msg import Point, Pose2D, PoseStamped, PoseWithCovarianceStamped, TransformStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
@@ -51,6 +51,9 @@ class BridgeParams:
     mapper_scan_every: int = 1
     """Publish `scan` (the mapper's dense scan, the costliest part of a step) every N steps; 0: never. The mapper
     only integrates a scan after enough motion, so training may thin it; agent_scan is published every step."""
+    publish_initial_pose: bool = True
+    """Publish the true start pose of every episode on `initialpose`: a reset teleports the robot, which no
+    odometry sees, so the mapper is told where it was put (as a person does with RViz's 2D Pose Estimate)."""
     auto_reset: bool = False
     """Start the next episode by itself when one ends (demos); a training agent calls ~reset_episode instead."""
     world_frame: str = "map"
@@ -84,6 +87,7 @@ class SimBridgeNode:
         self._truth_pub = rospy.Publisher("~ground_truth", Odometry, queue_size=10)
         self._status_pub = rospy.Publisher("~episode_status", EpisodeStatus, queue_size=10)
         self._goal_pub = rospy.Publisher("~goal", PoseStamped, queue_size=1, latch=True)
+        self._initial_pose_pub = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=10)
         self._markers_pub = rospy.Publisher("~markers", MarkerArray, queue_size=1, latch=True)
         self._tf = tf2_ros.TransformBroadcaster()
         self._tf_static = tf2_ros.StaticTransformBroadcaster()
@@ -221,6 +225,13 @@ class SimBridgeNode:
         goal.pose.orientation.w = 1.0
         self._goal_pub.publish(goal)
         self._markers_pub.publish(_markers(self.nav, self.params))
+        if self.params.publish_initial_pose:  # before the episode's first scan, so the mapper has it in time
+            start = PoseWithCovarianceStamped()  # zero covariance: the simulator knows the pose exactly
+            start.header = goal.header
+            x, y, yaw = self.nav.simulator.pose
+            start.pose.pose.position.x, start.pose.pose.position.y = x, y
+            _, _, start.pose.pose.orientation.z, start.pose.pose.orientation.w = _quaternion_z(yaw)
+            self._initial_pose_pub.publish(start)
 
     def _publish_laser_mount(self) -> None:
         x, y, z = self.nav.simulator.robot.laser_offset

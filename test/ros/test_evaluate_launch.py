@@ -13,6 +13,7 @@ import tempfile
 import threading
 import unittest
 from pathlib import Path
+from types import SimpleNamespace
 
 import actionlib
 import rospy
@@ -30,7 +31,7 @@ from rl_slam.msg import EpisodeStatus
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
-from rl_slam.srv import ResetEpisode
+from rl_slam.srv import LoadWorld, ResetEpisode
 
 EPISODES = 3
 LONG_PAIR = 1
@@ -111,6 +112,18 @@ class MoveBaseActionTest(unittest.TestCase):
         self.client.send_goal(self.goal(pair, "base_link", first.header.stamp))
         self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED))
         self.assertIn("frame 'base_link'", self.client.get_goal_status_text())
+
+    def test_load_world_moves_the_baseline_to_the_new_room(self):
+        load = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)
+        try:
+            self.assertTrue(load("Env-3").success)
+            self.assertTrue(wait_for(lambda: rospy.get_param("sim_bridge/world") == "Env-3"))
+            inside_an_env3_box = SimpleNamespace(goal=(2.2, -0.2))  # free floor in Env-2
+            self.client.send_goal(self.goal(inside_an_env3_box, "map", self.latest["status"].header.stamp))
+            self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED))
+            self.assertIn("inside an obstacle of 'Env-3'", self.client.get_goal_status_text())
+        finally:
+            self.assertTrue(load("Env-2").success)
 
     def test_evaluate_launch_scores_as_the_ros_free_evaluator(self):
         output_dir = Path(tempfile.mkdtemp(prefix="evaluate_launch_"))

@@ -85,10 +85,19 @@ class BaselineDriver:
     """The move_base-like baseline on the robot's pose; its speed caps are the policy's (0.25 m/s, 1 rad/s)."""
 
     def __init__(self, world_name: str, robot_name: str, control_period: float) -> None:
-        self.planner = BaselinePlanner(load_world(world_name), get_robot(robot_name), control_period=control_period)
+        self.robot, self.control_period = get_robot(robot_name), control_period
+        self._use_world(world_name)
+
+    def _use_world(self, world_name: str) -> None:
+        self.planner = BaselinePlanner(load_world(world_name), self.robot, control_period=self.control_period)
+        self.world_name = world_name
 
     def start(self, observation: Observation, goal: Tuple[float, float]) -> None:
-        """Plans from the current pose; raises PlanningError (a ValueError) if there is no plan."""
+        """Plans from the current pose; raises PlanningError or WorldError (ValueErrors) if there is no plan."""
+        world_name = rospy.get_param("sim_bridge/world", self.world_name)
+        if world_name != self.world_name:  # the bridge's ~load_world changed rooms: plan on the new map
+            self._use_world(world_name)
+            rospy.loginfo("move_base_server: planning on world %s", world_name)
         self.planner.reset(observation.pose, goal)
 
     def command(self, observation: Observation) -> Tuple[float, float]:

@@ -188,6 +188,7 @@ class SimBridgeNode:
             except WorldError as exc:
                 rospy.logwarn("sim_bridge: load_world refused: %s", exc)
                 return LoadWorldResponse(success=False, message=str(exc))
+            rospy.set_param("~world", req.world)  # where the baseline planner reads the room it plans on
             self._publish_episode()
             self._publish_step(Outcome.RUNNING)
         rospy.loginfo("sim_bridge: loaded world %s", world.name)

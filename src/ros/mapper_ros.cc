@@ -85,14 +85,13 @@ void MapperRos::OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::Co
   as_transform.translation.y = p.position.y;
   as_transform.rotation = p.orientation;
   const core::Pose2d base_in_map = ToPose2d(as_transform);
-  const double norm = std::hypot(std::hypot(p.orientation.x, p.orientation.y), std::hypot(p.orientation.z, p.orientation.w));
-  if (!base_in_map.IsFinite() || !(norm > 1e-6)) {
+  const geometry_msgs::Quaternion& q = p.orientation;
+  const double squared_norm = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+  if (!base_in_map.IsFinite() || !(squared_norm > 1e-12)) {  // NaN fails the comparison too
     ROS_WARN("mapper_node: initial pose ignored: non-finite position or orientation, or a zero quaternion");
     return;
   }
   pending_initial_pose_ = InitialPose{msg->header.stamp, base_in_map};
-  ROS_DEBUG("mapper_node: initial pose (%.3f, %.3f, %.3f) for the next scan", base_in_map.x, base_in_map.y,
-            base_in_map.theta);
 }
 
 void MapperRos::RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom) {

@@ -109,8 +109,8 @@ void MapperRos::RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core:
   }
   const core::Pose2d map_to_odom = core::Compose(initial.base_in_map, core::Between(base_in_odom, core::Pose2d{}));
   mapper_->Relocalize(core::Compose(map_to_odom, laser_in_odom));
-  ROS_INFO("mapper_node: relocalized at (%.3f, %.3f, %.3f) in %s", initial.base_in_map.x, initial.base_in_map.y,
-           initial.base_in_map.theta, options_.map_frame.c_str());
+  ROS_DEBUG("mapper_node: relocalized at (%.3f, %.3f, %.3f) in %s", initial.base_in_map.x, initial.base_in_map.y,
+            initial.base_in_map.theta, options_.map_frame.c_str());
 }
 
 void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {

@@ -60,6 +60,7 @@ def fake_reproduction(tmp_path):
         for world, (standard, shaped) in zip(WORLDS, [(6, 9), (5, 8), (2, 7 + seed)]):
             write_evaluation(tmp_path / "eval" / f"standard-seed{seed}" / world, standard + seed)
             write_evaluation(tmp_path / "eval" / f"shaped-seed{seed}" / world, shaped)
+    write_training_log(tmp_path / "train" / "shaped-seed7" / "episodes.csv", [0.0] * 120)  # not in "seeds"
     for world in WORLDS:
         write_evaluation(tmp_path / "eval" / "baseline" / world, 10)
     sequence = targets_for(load_world("Env-3"), ROSBOT).sequence
@@ -94,6 +95,7 @@ def test_report_has_every_table_and_figure(fake_reproduction):
     assert "| Env-1 | baseline (A* + DWA, known map) | **100.0% ± 0.0%** | 100%, 100% |" not in report  # one run
     assert "| Env-1 | baseline (A* + DWA, known map) | **100%** | 1 run | 73% |" in report
     assert "Env-3: shaped 70%–80%, standard 20%–30%: no overlap." in report
+    assert "seed 7" not in report and "seeds 0, 1 (shaped)" in report  # a stopped run outside the seeds is left out
     assert "`ddpg_td3.yaml` (differing from the paper's in tau 0.005 (paper: 0.001))" in report
     assert "reached 5 of 5 goals" in report and "reproduce command: training 1 h 00 min" in report
     figures = ["collision_ratio.png", "success_rate.png", "success_by_world.png", "reward_landscape.png",

@@ -81,9 +81,12 @@ class ReproductionResults:
             raise ValueError(f"{self.root}: not a reproduction folder (no settings.json)")
         self.settings: Dict[str, Any] = json.loads(settings_path.read_text())
         self.training: Dict[str, Dict[int, Dict[str, np.ndarray]]] = {r: {} for r in REWARDS}
+        # Only the seeds of the command that wrote settings.json: a folder may hold a run started and stopped by
+        # an earlier command with more seeds.
+        wanted = self.settings.get("seeds")
         for path in sorted((self.root / "train").glob("*/episodes.csv")):
             match = RUN_NAME.match(path.parent.name)
-            if match:
+            if match and (wanted is None or int(match.group(2)) in wanted):
                 self.training[match.group(1)][int(match.group(2))] = read_training(path)
         # evaluation[approach][world] -> list of (seed or None, summary)
         self.evaluation: Dict[str, Dict[str, List[Tuple[Optional[int], Dict[str, Any]]]]] = {

@@ -1,0 +1,46 @@
+"""Issue 4's short learning test: the shipped TD3 variant, trained briefly in the ROS-free NavEnv, must reach goals
+that a random policy mostly misses. A policy that stands still (what the same agent learned with 64-unit networks,
+in 6k-20k steps) fails it."""
+
+import numpy as np
+
+from rl_slam.agent.ddpg import DDPGAgent, configure_torch
+from rl_slam.agent.params import load_params
+from rl_slam.agent.train import train
+from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.package_paths import shipped_dir
+from rl_slam.sim.lidar import AGENT_LIDAR
+from rl_slam.sim.navigation import EpisodeParams, Outcome
+from rl_slam.sim.world import parse_world
+
+ROOM = parse_world({"size": [3, 3]}, "empty")
+EPISODE = EpisodeParams(goal_tolerance=0.3, min_goal_distance=0.5, max_steps=150)
+EVALUATION_EPISODES = 50
+
+
+def reached_goals(act) -> int:
+    env = NavEnv(ROOM, episode=EPISODE, seed=123)
+    reached = 0
+    for index in range(EVALUATION_EPISODES):
+        observation, _ = env.reset(seed=1000 + index)
+        while True:
+            observation, _, terminated, truncated, info = env.step(act(observation))
+            if terminated or truncated:
+                reached += info["outcome"] == Outcome.REACHED
+                break
+    return reached
+
+
+def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
+    configure_torch()
+    # The shipped variant with smaller networks and an earlier start, so that 30k steps take about two minutes.
+    params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500)
+    agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(
+        AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
+    train(NavEnv(ROOM, episode=EPISODE, seed=0), agent, 10**9, tmp_path, 0, log=lambda line: None,
+          max_env_steps=30_000)
+    rng = np.random.default_rng(0)
+    random_policy = reached_goals(lambda observation: rng.uniform([0.0, -1.0], [1.0, 1.0]))
+    trained_policy = reached_goals(lambda observation: agent.act(observation, explore=False))
+    assert random_policy <= 15  # the task is not trivial: random driving mostly crashes
+    assert trained_policy >= 40, f"trained policy reached {trained_policy} of {EVALUATION_EPISODES} goals"

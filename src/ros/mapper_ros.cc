@@ -79,13 +79,8 @@ void MapperRos::OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::Co
              options_.map_frame.c_str());
     return;
   }
-  const geometry_msgs::Pose& p = msg->pose.pose;
-  geometry_msgs::Transform as_transform;
-  as_transform.translation.x = p.position.x;
-  as_transform.translation.y = p.position.y;
-  as_transform.rotation = p.orientation;
-  const core::Pose2d base_in_map = ToPose2d(as_transform);
-  const geometry_msgs::Quaternion& q = p.orientation;
+  const core::Pose2d base_in_map = ToPose2d(msg->pose.pose);
+  const geometry_msgs::Quaternion& q = msg->pose.pose.orientation;
   const double squared_norm = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
   if (!base_in_map.IsFinite() || !(squared_norm > 1e-12)) {  // NaN fails the comparison too
     ROS_WARN("mapper_node: initial pose ignored: non-finite position or orientation, or a zero quaternion");

@@ -26,10 +26,20 @@ bool ToRangeScan(const sensor_msgs::LaserScan& msg, core::RangeScan* scan, std::
   return true;
 }
 
+namespace {
+
+double Yaw(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+
+}  // namespace
+
 core::Pose2d ToPose2d(const geometry_msgs::Transform& t) {
-  const auto& q = t.rotation;
-  const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-  return {t.translation.x, t.translation.y, yaw};
+  return {t.translation.x, t.translation.y, Yaw(t.rotation)};
+}
+
+core::Pose2d ToPose2d(const geometry_msgs::Pose& pose) {
+  return {pose.position.x, pose.position.y, Yaw(pose.orientation)};
 }
 
 geometry_msgs::Transform ToTransform(const core::Pose2d& pose) {

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Transform.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/time.h>
@@ -21,6 +22,7 @@ namespace rl_slam::ros_glue {
 bool ToRangeScan(const sensor_msgs::LaserScan& msg, core::RangeScan* scan, std::string* error);
 
 core::Pose2d ToPose2d(const geometry_msgs::Transform& transform);
+core::Pose2d ToPose2d(const geometry_msgs::Pose& pose);
 geometry_msgs::Transform ToTransform(const core::Pose2d& pose);
 
 // map_server / nav_msgs layout: row-major from the lowest y, -1 unknown, 0 free, 100 occupied.

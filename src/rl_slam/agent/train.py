@@ -30,7 +30,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
     output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_best.pt (the actor
     at the highest success rate over the last 100 training episodes so far, counters["best"] says when: training
-    can collapse late) and, with `tensorboard`, event files in output_dir/tensorboard (rollout/, train/, slam/, time/
+    success can fall late) and, with `tensorboard`, event files in output_dir/tensorboard (rollout/, train/, slam/, time/
     keys over environment steps). Returns the counters.
 
     The DDPG update of each step runs on a worker thread while the environment executes the step's action (the

@@ -83,6 +83,7 @@ install(TARGETS rl_slam_core rl_slam_ros
 # Python executables: thin shims over rl_slam.nodes / rl_slam tools. catkin writes devel-space relays that run
 # them with the interpreter this workspace was configured with (the one that sees Debian's ROS).
 catkin_install_python(PROGRAMS
+  scripts/bench_agent
   scripts/bench_sim
   scripts/bench_slam
   scripts/ddpg_agent_node

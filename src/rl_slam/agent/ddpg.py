@@ -32,9 +32,12 @@ class CheckpointError(RuntimeError):
 
 
 def configure_torch() -> None:
-    """One thread (two on a busy 2-core machine were 30x slower) and denormals flushed (a 2x slowdown)."""
+    """One thread (two on a busy 2-core machine were 30x slower), denormals flushed (a 2x slowdown), and float32
+    matrix products allowed to round their inputs to bfloat16, accumulating in float32, where the CPU multiplies
+    bfloat16 natively (AMX, AVX512-BF16): 15 % faster updates here (README "Training"); no change elsewhere."""
     torch.set_num_threads(1)
     torch.set_flush_denormal(True)
+    torch.set_float32_matmul_precision("medium")
 
 
 def _adam(parameters, lr: float, weight_decay: float = 0.0) -> torch.optim.Adam:
@@ -100,14 +103,16 @@ class DDPGAgent:
         target_q = self._target_q(batch)
         q = self.critic(states, actions)
         critic_loss = nn.functional.mse_loss(q, target_q)
-        self.critic_optimizer.zero_grad(set_to_none=True)
-        critic_loss.backward()
-        self.critic_optimizer.step()
+        optimizers = [self.critic_optimizer]
+        loss = critic_loss
         if self.params.twin_critics:
-            twin_loss = nn.functional.mse_loss(self.twin_critic(states, actions), target_q)
-            self.twin_critic_optimizer.zero_grad(set_to_none=True)
-            twin_loss.backward()
-            self.twin_critic_optimizer.step()
+            optimizers.append(self.twin_critic_optimizer)
+            loss = loss + nn.functional.mse_loss(self.twin_critic(states, actions), target_q)
+        for optimizer in optimizers:
+            optimizer.zero_grad(set_to_none=True)
+        loss.backward()  # one backward pass: the critics share no parameters, so each gets its own loss's gradient
+        for optimizer in optimizers:
+            optimizer.step()
         self.updates += 1
         if self.updates % self.params.policy_delay:
             return {"critic_loss": critic_loss.item(), "actor_loss": math.nan, "q_mean": q.detach().mean().item()}
@@ -128,9 +133,9 @@ class DDPGAgent:
             p.requires_grad_(True)
 
         with torch.no_grad():
-            for online, target in self._target_pairs():
-                for p, tp in zip(online.parameters(), target.parameters()):
-                    tp.lerp_(p, self.params.tau)
+            online, target = zip(*((p, tp) for o, t in self._target_pairs()
+                                   for p, tp in zip(o.parameters(), t.parameters())))
+            torch._foreach_lerp_(target, online, self.params.tau)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
 
     def _target_pairs(self):

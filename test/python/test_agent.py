@@ -4,13 +4,16 @@ import math
 import numpy as np
 import pytest
 import torch
+import yaml
 
-from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, configure_torch, save_atomically
 from rl_slam.agent.networks import Actor, Critic
 from rl_slam.agent.noise import OrnsteinUhlenbeckNoise
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.replay_buffer import NStepWriter, ReplayBuffer
 from rl_slam.env.nav_env import observation_scale
+from rl_slam.eval.runner import load_actor, policy_agent
+from rl_slam.sim.lidar import AGENT_LIDAR
 
 configure_torch()
 SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_starts=16)
@@ -176,6 +179,28 @@ def test_checkpoint_round_trip_restores_everything(tmp_path):
     np.testing.assert_array_equal(agent.act(state, explore=True), restored.act(state, explore=True))
     assert agent.update() == restored.update()  # same buffer, same sampling RNG, same optimiser state
     assert len(restored.buffer) == 200 and restored.updates == agent.updates
+
+
+def test_the_delivered_policy_is_the_target_actor_from_a_checkpoint_or_an_export(tmp_path):
+    agent = DDPGAgent(44, SMALL, seed=0, observation_scale=observation_scale(AGENT_LIDAR, 0.25, 1.0))
+    fill(agent)
+    for _ in range(20):
+        agent.update()
+    states = np.random.default_rng(1).normal(size=(8, 44)).astype(np.float32)
+    with torch.no_grad():
+        expected = agent.actor_target(torch.as_tensor(states)).numpy()
+        online = agent.actor(torch.as_tensor(states)).numpy()
+    assert not np.allclose(expected, online)  # the two differ after updates: the test can tell them apart
+    agent.save(tmp_path / "checkpoint.pt")
+    save_atomically(agent.policy_state_dict(), tmp_path / "actor.pt")
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(dataclasses.asdict(SMALL)))
+    for loaded in (load_actor(tmp_path / "checkpoint.pt"), load_actor(tmp_path / "actor.pt", tmp_path / "params.yaml"),
+                   policy_agent(SMALL, agent.policy_state_dict())):
+        actions = np.stack([loaded.act(state, explore=False) for state in states])
+        np.testing.assert_allclose(actions, np.clip(expected, [0, -1], [1, 1]), atol=1e-6)
+    (tmp_path / "junk.pt").write_bytes(b"junk")
+    with pytest.raises(ValueError, match="not an actor or checkpoint written by training"):
+        load_actor(tmp_path / "junk.pt")
 
 
 def test_td3_options_delay_the_actor_and_checkpoint_the_twin_critic(tmp_path):

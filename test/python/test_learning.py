@@ -8,6 +8,7 @@ from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.eval.runner import policy_agent
 from rl_slam.package_paths import shipped_dir
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams, Outcome
@@ -41,6 +42,7 @@ def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
           max_env_steps=30_000)
     rng = np.random.default_rng(0)
     random_policy = reached_goals(lambda observation: rng.uniform([0.0, -1.0], [1.0, 1.0]))
-    trained_policy = reached_goals(lambda observation: agent.act(observation, explore=False))
+    policy = policy_agent(params, agent.policy_state_dict())  # what training delivers (actor.pt)
+    trained_policy = reached_goals(lambda observation: policy.act(observation, explore=False))
     assert random_policy <= 15  # the task is not trivial: random driving mostly crashes
     assert trained_policy >= 40, f"trained policy reached {trained_policy} of {EVALUATION_EPISODES} goals"

@@ -83,6 +83,12 @@ class DDPGAgent:
             action = action + self.noise.sample()
         return np.clip(action, [0.0, -1.0], [1.0, 1.0]).astype(np.float32)
 
+    def policy_state_dict(self) -> Dict[str, torch.Tensor]:
+        """The weights of the policy training delivers (actor.pt): the target actor, a Polyak average of the online
+        actor over about 1/tau of its updates. It was the better of the two in 10 of 13 paired evaluations of
+        finished runs (README "Training"); the online actor, with noise, only explores."""
+        return self.actor_target.state_dict()
+
     def random_action(self) -> np.ndarray:
         """Uniform over the normalised action space: the warm-up policy before learning starts."""
         return self.rng.uniform([0.0, -1.0], [1.0, 1.0]).astype(np.float32)

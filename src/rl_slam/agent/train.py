@@ -28,7 +28,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
           log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
-    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_best.pt (the actor
+    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_best.pt (the policy
     at the highest success rate over the last 100 training episodes so far, counters["best"] says when: training
     success can fall late) and, with `tensorboard`, event files in output_dir/tensorboard (rollout/, train/, slam/, time/
     keys over environment steps). Returns the counters.
@@ -121,7 +121,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             _log_scalars(events, row, counters["env_steps"])
         best = counters.get("best", {}).get("success_rate_100", 0.0)
         if len(outcomes) == outcomes.maxlen and row["success_rate_100"] > best:
-            save_atomically(agent.actor.state_dict(), output_dir / "actor_best.pt")
+            save_atomically(agent.policy_state_dict(), output_dir / "actor_best.pt")
             counters["best"] = {"success_rate_100": row["success_rate_100"], "episode": counters["episodes"],
                                 "env_steps": counters["env_steps"]}
         last = counters["episodes"] == episodes or (max_env_steps is not None

@@ -46,28 +46,35 @@ class ActorPolicy:
 
 
 def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None) -> Any:
-    """A DDPGAgent with the actor of an exported actor.pt (with the DDPG parameter file it was trained with) or of a
-    training checkpoint.pt (which carries its parameters); raises ValueError for any file training did not write."""
+    """A DDPGAgent acting with an exported actor.pt (with the DDPG parameter file it was trained with) or with the
+    policy of a training checkpoint.pt (which carries its parameters); raises ValueError for any file training did
+    not write."""
     import torch  # only policies need it: the baseline runs without
 
-    from rl_slam.agent.ddpg import DDPGAgent
     from rl_slam.agent.params import load_params
-    from rl_slam.env.nav_env import observation_scale
-    from rl_slam.sim.lidar import AGENT_LIDAR
 
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
-        if isinstance(state, dict) and "actor" in state and "params" in state:  # a checkpoint
-            params, state = load_params(None, **state["params"]), state["actor"]
+        if isinstance(state, dict) and "actor_target" in state and "params" in state:  # a checkpoint
+            params, state = load_params(None, **state["params"]), state["actor_target"]
         else:
             params = load_params(config)
-        agent = DDPGAgent(44, params, observation_scale=observation_scale(
-            AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
-        agent.actor.load_state_dict(state)
+        return policy_agent(params, state)
     except Exception as exc:  # any failure to read or fit the file means the same to the user
         reason = str(exc).strip().split(". ")[0][:120]
         raise ValueError(f"{path}: not an actor or checkpoint written by training "
                          f"({type(exc).__name__}{': ' + reason if reason else ''})") from None
+
+
+def policy_agent(params: Any, policy_state: Dict[str, Any]) -> Any:
+    """A DDPGAgent whose actor holds `policy_state` (DDPGAgent.policy_state_dict() of a trained agent)."""
+    from rl_slam.agent.ddpg import DDPGAgent
+    from rl_slam.env.nav_env import observation_scale
+    from rl_slam.sim.lidar import AGENT_LIDAR
+
+    agent = DDPGAgent(44, params, observation_scale=observation_scale(
+        AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
+    agent.actor.load_state_dict(policy_state)
     return agent
 
 

@@ -4,7 +4,7 @@
 Trains DDPG (the paper's hyper-parameters unless overridden) on the ROS-free NavEnv for a
 budget of environment steps with the given reward constants, then evaluates the deterministic policy map-less
 (at most 300 actions) on the first --eval-episodes pairs of the world's target list. Writes OUT/episodes.csv,
-OUT/checkpoint.pt, OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s: training wall time, over
+OUT/checkpoint.pt, OUT/actor.pt (the policy), OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s: training wall time, over
 resumes too).
 
     rosrun rl_slam tune_reward --out /tmp/tune/v0 --steps 20000 [--standard] [--reached 100] [--collision -100]
@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch, save_atomically
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv, observation_scale
@@ -30,7 +30,7 @@ from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import WorldError, load_world
 
-from .runner import ActorPolicy, evaluate_to_dir
+from .runner import ActorPolicy, evaluate_to_dir, policy_agent
 from .targets import targets_for
 
 
@@ -87,7 +87,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     targets = targets_for(world, ROSBOT)
     targets = targets.first(args.eval_episodes)
     eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
-    result = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, args.out / "eval", 300, args.eval_seed)
+    save_atomically(agent.policy_state_dict(), args.out / "actor.pt")
+    policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
+    result = evaluate_to_dir(eval_env, policy, targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),
                "env_steps": counters["env_steps"],
                "train_s": round(counters["wall_time_s"], 1), "eval": result, "world": args.world, "seed": args.seed}

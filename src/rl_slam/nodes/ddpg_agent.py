@@ -12,12 +12,12 @@ import rospy
 import torch
 from std_srvs.srv import Trigger
 
-from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch, save_atomically
 from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
-from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
+from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor, policy_agent
 from rl_slam.eval.targets import targets_for
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
@@ -96,7 +96,7 @@ def main() -> None:
         # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
-    torch.save(agent.actor.state_dict(), output_dir / "actor.pt")
+    save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
     plots = write_training_plots(output_dir / "episodes.csv", output_dir,
                                  f"{world_name}, {'shaped' if shaped else 'standard'} reward, seed {p.seed}")
 
@@ -107,7 +107,7 @@ def main() -> None:
     targets = targets.first(p.eval_episodes)
     eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
                       seed=p.eval_seed)
-    evaluation = evaluate_to_dir(eval_env, ActorPolicy(agent), targets, output_dir / "eval", p.eval_max_steps,
+    evaluation = evaluate_to_dir(eval_env, ActorPolicy(policy_agent(ddpg, agent.policy_state_dict())), targets, output_dir / "eval", p.eval_max_steps,
                                  p.eval_seed)
     best = None
     if "best" in counters:  # the actor of the best training window, on the same targets

@@ -118,6 +118,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_bridge.test)
   # The mapper behind the bridge: map, map -> odom, posterior, dynamic_map, ~reset.
   add_rostest(test/ros/mapper_node.test)
+  # RosNavEnv over the bridge, mapper and reward server, under gymnasium's environment checker.
+  add_rostest(test/ros/ros_env.test)
   # train.launch with a tiny budget: CSV, checkpoint, plots, summary; then a resumed run.
   add_rostest(test/ros/train_launch.test)
   # evaluate.launch: the baseline through the move_base action on a few Env-2 targets; a goal cancelled mid-way.

@@ -69,3 +69,14 @@ def test_ground_truth_map_holds_obstacle_surfaces():
     cells = GroundTruthMap(world).occupied_cells()
     assert len(cells) > 100
     assert np.abs(world.signed_distance(cells)).max() <= 0.06
+
+
+def test_nav_env_passes_gymnasiums_env_checker():
+    """What Stable-Baselines3 and other gymnasium agents rely on: spaces, seeding, the step and reset API."""
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker reports most problems as warnings
+        check_env(NavEnv(load_world("Env-1"), seed=0), skip_render_check=True)

@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""RosNavEnv through the ROS stack passes gymnasium's environment checker (seeded steps compared without their
+info), and an episode driven through it ends the way the bridge says, with the reward server's reward."""
+
+import unittest
+import warnings
+from unittest import mock
+
+import numpy as np
+import rospy
+import rostest
+from gymnasium.utils import env_checker
+
+from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.sim.navigation import Outcome
+
+
+class RosEnvTest(unittest.TestCase):
+    checked_steps = False
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("ros_env_test")
+        cls.env = RosNavEnv()
+
+    def test_1_passes_gymnasiums_env_checker(self):
+        # The checker reports most problems as warnings of gymnasium's logger ("WARN: ..."); rospy's own threads
+        # warn too, about deprecations, hence no simplefilter("error"). Its step-determinism check compares the
+        # info dicts too, and ours carry the episode counter, stamps and the live map's P, which outlive resets:
+        # the step's observation, reward and flags are compared below instead.
+        with warnings.catch_warnings(record=True) as caught, \
+                mock.patch.object(env_checker, "check_step_determinism", self._check_step_determinism):
+            warnings.simplefilter("always")
+            env_checker.check_env(self.env, skip_render_check=True)
+        self.assertEqual([str(w.message) for w in caught if "WARN:" in str(w.message)], [])
+        self.assertTrue(self.checked_steps)
+
+    def _check_step_determinism(self, env):
+        results = []
+        for _ in range(2):
+            env.reset(seed=123)
+            observation, reward, terminated, truncated, _ = env.step(np.array([1.0, 0.5], np.float32))
+            results.append((observation, reward, terminated, truncated))
+        np.testing.assert_array_equal(results[0][0], results[1][0])
+        self.assertEqual(results[0][1:], results[1][1:])
+        self.checked_steps = True
+
+    def test_2_an_episode_ends_with_the_bridges_outcome_and_the_servers_rewards(self):
+        observation, info = self.env.reset(seed=7)
+        self.assertTrue(self.env.observation_space.contains(observation))
+        standing = np.array([0.0, 0.0], np.float32)
+        for step in range(1, 41):
+            observation, reward, terminated, truncated, info = self.env.step(standing)
+            self.assertEqual(info["terms"].step, step)
+            self.assertAlmostEqual(reward, info["terms"].reward, places=6)
+            if terminated or truncated:
+                break
+        # Standing still for the bridge's 40-step budget: a time-out, which truncates and does not terminate.
+        self.assertEqual((step, info["outcome"], terminated, truncated), (40, Outcome.TIMED_OUT, False, True))
+
+
+if __name__ == "__main__":
+    rostest.rosrun("rl_slam", "ros_env_test", RosEnvTest)

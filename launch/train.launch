@@ -1,6 +1,6 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=0] [seed:=0]
-                                    [output_dir:=...] [resume:=true] [gui:=true]
+                                    [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
      Ends when training and the final evaluation are done; results in output_dir (see README "Training"). -->
 <launch>
   <arg name="world" default="Env-1" doc="training world: shipped name or YAML path"/>
@@ -16,6 +16,7 @@
   <arg name="eval_episodes" default="100" doc="seeded targets of the final map-less evaluation"/>
   <arg name="mapper_scan_every" default="1" doc="publish the mapper's 360-beam scan every N steps"/>
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
+  <arg name="agent" default="true" doc="false: the stack without ddpg_agent_node, for another agent on RosNavEnv"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -38,7 +39,7 @@
     <param name="reward/shaped" value="$(eval reward == 'slam')"/>
   </node>
 
-  <node pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">
+  <node if="$(arg agent)" pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">
     <param name="episodes" value="$(arg episodes)"/>
     <param name="max_env_steps" value="$(arg max_env_steps)"/>
     <param name="output_dir" type="str" value="$(arg output_dir)"/>

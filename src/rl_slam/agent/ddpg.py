@@ -85,7 +85,7 @@ class DDPGAgent:
 
     def policy_state_dict(self) -> Dict[str, torch.Tensor]:
         """The weights of the policy training delivers (actor.pt): the target actor, a Polyak average of the online
-        actor over about 1/tau of its updates. It was the better of the two in 10 of 13 paired evaluations of
+        actor over about 1/tau of its updates. It was the better of the two in 11 of 15 paired evaluations of
         finished runs (README "Training"); the online actor, with noise, only explores."""
         return self.actor_target.state_dict()
 

@@ -34,7 +34,7 @@ class CheckpointError(RuntimeError):
 def configure_torch() -> None:
     """One thread (two on a busy 2-core machine were 30x slower), denormals flushed (a 2x slowdown), and float32
     matrix products allowed to round their inputs to bfloat16, accumulating in float32, where the CPU multiplies
-    bfloat16 natively (AMX, AVX512-BF16): 15 % faster updates here (README "Training"); no change elsewhere."""
+    bfloat16 natively (AMX, AVX512-BF16): updates about 10 % faster here (README "Training"); no change elsewhere."""
     torch.set_num_threads(1)
     torch.set_flush_denormal(True)
     torch.set_float32_matmul_precision("medium")

@@ -4,8 +4,8 @@
 Trains DDPG (the paper's hyper-parameters unless overridden) on the ROS-free NavEnv for a
 budget of environment steps with the given reward constants, then evaluates the deterministic policy map-less
 (at most 300 actions) on the first --eval-episodes pairs of the world's target list. Writes OUT/episodes.csv,
-OUT/checkpoint.pt, OUT/actor.pt (the policy), OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s: training wall time, over
-resumes too).
+OUT/checkpoint.pt, OUT/actor.pt (the policy), OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s:
+training wall time, over resumes too).
 
     rosrun rl_slam tune_reward --out /tmp/tune/v0 --steps 20000 [--standard] [--reached 100] [--collision -100]
                                [--timeout 0] [--decay 0.25] [--scale 0.18] [--ddpg tau=0.01 critic_weight_decay=0]

@@ -107,8 +107,8 @@ def main() -> None:
     targets = targets.first(p.eval_episodes)
     eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
                       seed=p.eval_seed)
-    evaluation = evaluate_to_dir(eval_env, ActorPolicy(policy_agent(ddpg, agent.policy_state_dict())), targets, output_dir / "eval", p.eval_max_steps,
-                                 p.eval_seed)
+    policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
+    evaluation = evaluate_to_dir(eval_env, policy, targets, output_dir / "eval", p.eval_max_steps, p.eval_seed)
     best = None
     if "best" in counters:  # the actor of the best training window, on the same targets
         best = {**counters["best"], **evaluate_to_dir(

@@ -68,6 +68,7 @@ class DDPGAgent:
             self.twin_critic_target = copy.deepcopy(self.twin_critic).requires_grad_(False)
             self.twin_critic_optimizer = _adam(self.twin_critic.parameters(), params.critic_lr,
                                                params.critic_weight_decay)
+        self._pair_parameters()
         self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
         self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
         self.transitions = NStepWriter(self.buffer, params.n_step, params.gamma)
@@ -139,16 +140,17 @@ class DDPGAgent:
             p.requires_grad_(True)
 
         with torch.no_grad():
-            online, target = zip(*((p, tp) for o, t in self._target_pairs()
-                                   for p, tp in zip(o.parameters(), t.parameters())))
-            torch._foreach_lerp_(target, online, self.params.tau)
+            torch._foreach_lerp_(self._target_parameters, self._online_parameters, self.params.tau)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
 
-    def _target_pairs(self):
+    def _pair_parameters(self) -> None:
+        """Each online network's parameters beside its target's, for the soft update (load_state_dict copies into
+        these tensors, so the lists stay valid)."""
         pairs = [(self.actor, self.actor_target), (self.critic, self.critic_target)]
         if self.params.twin_critics:
             pairs.append((self.twin_critic, self.twin_critic_target))
-        return pairs
+        self._online_parameters = [p for online, _ in pairs for p in online.parameters()]
+        self._target_parameters = [p for _, target in pairs for p in target.parameters()]
 
     def _target_q(self, batch: Dict[str, np.ndarray]) -> torch.Tensor:
         """r + gamma^k * Q'(s', pi'(s')) for non-terminal s', k steps after s (1, or up to n_step); with twin

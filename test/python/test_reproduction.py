@@ -128,5 +128,19 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
     assert not any("evaluation" in line or "sequence in" in line for line in lines)
     assert {p: p.stat().st_mtime_ns for p in checkpoints} == checkpoints
 
+    # A result made with another network (or before results recorded theirs) is made again; the others are kept.
+    stale = tmp_path / "eval" / "shaped-seed0" / "Env-2" / "summary.json"
+    fingerprint = json.loads(stale.read_text())["policy"]
+    assert fingerprint.startswith("actor sha256:")
+    stale.write_text(json.dumps({**json.loads(stale.read_text()), "policy": "actor sha256:0123456789abcdef"}))
+    unrecorded = tmp_path / "sequence" / "baseline" / "sequence.json"
+    unrecorded.write_text(json.dumps({k: v for k, v in json.loads(unrecorded.read_text()).items() if k != "policy"}))
+    lines.clear()
+    run_reproduction(tmp_path, settings, "test", log=lines.append)
+    assert [line.split(":")[1].strip() for line in lines if "evaluation" in line or "sequence in" in line] == \
+        ["evaluation 2/3", "sequence in Env-3"]
+    assert json.loads(stale.read_text())["policy"] == fingerprint
+    assert json.loads(unrecorded.read_text())["policy"].startswith("baseline sha256:")
+
     with pytest.raises(ReproductionError, match="other settings"):
         run_reproduction(tmp_path, dataclasses.replace(settings, steps=300), log=lines.append)

@@ -229,12 +229,13 @@ def _evaluate_all(root: Path, settings: ReproductionSettings, log: Callable[[str
     jobs = [(name, make, world) for name, make in _policies(root, settings) for world in settings.worlds]
     for number, (name, make_policy, world_name) in enumerate(jobs, start=1):
         out = root / "eval" / name / world_name
-        if (out / "summary.json").is_file():
+        policy = make_policy()
+        if _recorded_policy(out / "summary.json") == policy.fingerprint():
             continue
         env = _eval_env(settings, world_name)
         targets = targets_for(env.simulator.world, ROSBOT)
         targets = targets.first(settings.eval_episodes)
-        summary = evaluate_to_dir(env, make_policy(), targets, out, settings.max_actions, seed=0)
+        summary = evaluate_to_dir(env, policy, targets, out, settings.max_actions, seed=0)
         env.close()
         log(f"reproduce: evaluation {number}/{len(jobs)}: {name} on {world_name}: "
             f"success {summary['success_ratio']:.0%}, {summary['collisions']} collisions, "
@@ -252,17 +253,29 @@ def _drive_sequences(root: Path, settings: ReproductionSettings, log: Callable[[
     chosen = {run_name(r, first) for r in REWARDS} | {BASELINE}
     for name, make_policy in _policies(root, settings):
         out = root / "sequence" / name
-        if name not in chosen or (out / "sequence.json").is_file():
+        if name not in chosen:
+            continue
+        policy = make_policy()
+        if _recorded_policy(out / "sequence.json") == policy.fingerprint():
             continue
         env = _eval_env(settings, settings.sequence_world)
         sequence = targets_for(env.simulator.world, ROSBOT).sequence
         if sequence is None:
             raise ReproductionError(f"the target list of {settings.sequence_world} has no sequence")
-        run = run_sequence(env, make_policy(), sequence, settings.max_actions, seed=0)
+        run = run_sequence(env, policy, sequence, settings.max_actions, seed=0)
         env.close()
-        summary = write_sequence(out, run, label=name)
+        summary = write_sequence(out, run, label=name, policy=policy.fingerprint())
         log(f"reproduce: sequence in {settings.sequence_world}: {name} reached {summary['reached']} of "
             f"{len(sequence.goals)} goals")
+
+
+def _recorded_policy(path: Path) -> Optional[str]:
+    """The fingerprint of the policy a cached result was made with; None where there is none (or no result): a
+    result is reused only for the very same network or planner settings."""
+    try:
+        return json.loads(path.read_text()).get("policy")
+    except (OSError, ValueError, AttributeError):
+        return None
 
 
 def _write_json(path: Path, data: Dict[str, Any]) -> None:

@@ -5,11 +5,15 @@ A policy is an object with
     act(observation, env) -> action  a normalised action ([0, 1], [-1, 1]) for NavEnv.step().
 The env is passed so that policies that need more than the observation (the baseline reads the true pose) can.
 For a sequence of goals (run_sequence), reset() is called again with the robot's pose as start at every new goal.
+Policies may also have
+    fingerprint() -> str           what exactly is evaluated (a digest of the weights, or of the planner's settings),
+recorded in summary.json, so that a cached evaluation can be told from one of another network.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -43,6 +47,13 @@ class ActorPolicy:
 
     def act(self, observation: np.ndarray, env: Any) -> np.ndarray:
         return self.agent.act(observation, explore=False)
+
+    def fingerprint(self) -> str:
+        digest = hashlib.sha256()
+        for name, tensor in sorted(self.agent.actor.state_dict().items()):
+            digest.update(name.encode())
+            digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())
+        return "actor sha256:" + digest.hexdigest()[:16]
 
 
 def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None) -> Any:
@@ -101,6 +112,9 @@ class BaselinePolicy:
         command = self.planner.command(env.simulator.pose, env.simulator.velocity)
         return np.asarray(command) / env.action_scale
 
+    def fingerprint(self) -> str:
+        return "baseline sha256:" + hashlib.sha256(repr(self.params).encode()).hexdigest()[:16]
+
 
 def run_episodes(env: Any, policy: Any, targets: TargetList, max_actions: int = 300,
                  seed: int = 0) -> List[EpisodeRecord]:
@@ -132,12 +146,15 @@ def run_episodes(env: Any, policy: Any, targets: TargetList, max_actions: int = 
 def evaluate_to_dir(env: Any, policy: Any, targets: TargetList, out_dir: Union[str, Path],
                     max_actions: int = 300, seed: int = 0) -> Dict[str, Any]:
     """run_episodes, then out_dir/episodes.csv (one row per episode) and out_dir/summary.json (summarise() plus the
-    world, the number of actions allowed and the seed); returns the summary."""
+    world, the number of actions allowed, the seed and the policy's fingerprint, if it has one); returns the
+    summary."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     records = run_episodes(env, policy, targets, max_actions, seed)
     write_episodes_csv(out_dir / "episodes.csv", records)
     summary = {**summarise(records), "world": targets.world, "max_actions": max_actions, "seed": seed}
+    if hasattr(policy, "fingerprint"):
+        summary["policy"] = policy.fingerprint()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary
 
@@ -195,10 +212,10 @@ def run_sequence(env: Any, policy: Any, sequence: TargetSequence, max_actions_pe
                        path_length_m=path_length)
 
 
-def write_sequence(out_dir: Union[str, Path], run: SequenceRun, label: str = "") -> Dict[str, Any]:
+def write_sequence(out_dir: Union[str, Path], run: SequenceRun, label: str = "", policy: str = "") -> Dict[str, Any]:
     """out_dir/sequence.csv (the trajectory: step, x, y, yaw, goal_index, to 0.1 mm / 0.1 mrad) and
-    out_dir/sequence.json (goals, outcomes, actions per goal, goals reached, path length, label), so that figures
-    can be made later from the files; returns what the json holds."""
+    out_dir/sequence.json (goals, outcomes, actions per goal, goals reached, path length, label, the policy's
+    fingerprint), so that figures can be made later from the files; returns what the json holds."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with (out_dir / "sequence.csv").open("w", newline="") as stream:
@@ -208,7 +225,7 @@ def write_sequence(out_dir: Union[str, Path], run: SequenceRun, label: str = "")
             writer.writerow([step] + [f"{v:.4f}" for v in pose] + [int(index)])
     summary = {"goals": [list(goal) for goal in run.goals], "outcomes": list(run.outcomes),
                "actions": list(run.actions), "reached": run.outcomes.count("reached"),
-               "path_length_m": run.path_length_m, "label": label}
+               "path_length_m": run.path_length_m, "label": label, "policy": policy}
     (out_dir / "sequence.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

@@ -10,7 +10,6 @@ endif()
 find_package(catkin REQUIRED COMPONENTS
   dynamic_reconfigure
   geometry_msgs
-  message_filters
   message_generation
   nav_msgs
   rosbag
@@ -26,8 +25,8 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_python_setup()
 
-add_message_files(FILES EpisodeStatus.msg MapPosterior.msg RewardTerms.msg)
-add_service_files(FILES LoadWorld.srv ResetEpisode.srv)
+add_message_files(FILES EpisodeStatus.msg MapCorrection.msg MapPosterior.msg RewardTerms.msg)
+add_service_files(FILES LoadWorld.srv ResetEpisode.srv SetInitialPose.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Mapper.cfg cfg/Reward.cfg)
 

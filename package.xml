@@ -20,7 +20,6 @@
 
   <depend>dynamic_reconfigure</depend>
   <depend>geometry_msgs</depend>
-  <depend>message_filters</depend>
   <depend>nav_msgs</depend>
   <depend>rosbag</depend>
   <depend>roscpp</depend>

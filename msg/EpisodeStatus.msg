@@ -10,3 +10,4 @@ uint32 step                   # steps executed in this episode (0 right after a 
 uint8 outcome
 float32 goal_distance         # [m] ground-truth distance robot-goal, for evaluation only
 geometry_msgs/Point goal      # [m] in ~world_frame (z = 0)
+bool mapper_scan              # a `scan` for the mapper went out with this step (see ~mapper_scan_every)

@@ -12,12 +12,17 @@
 
 #include "msg_conversion.h"
 #include "node_constants.h"
+#include "rl_slam/MapCorrection.h"
 #include "rl_slam/MapPosterior.h"
 
 namespace rl_slam::ros_glue {
 namespace {
 
 constexpr double kWarnPeriodSeconds = 5.0;
+// How long a scan waits for its odometry on tf, in wall time (simulated time may stand still meanwhile). A plain
+// wait, not a tf2_ros::MessageFilter: a filter can hold a scan until the next transform arrives, which never comes
+// while a lockstep simulator waits for this scan's result.
+constexpr double kTransformWaitSeconds = 1.0;
 
 std::vector<int64_t> OccupiedKeys(const core::DenseGrid& grid) {
   std::vector<int64_t> keys;
@@ -45,48 +50,53 @@ MapperRos::MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh)
   map_metadata_publisher_ = nh_.advertise<nav_msgs::MapMetaData>(kMapMetadataTopic, 1, /*latch=*/true);
   entropy_publisher_ = private_nh_.advertise<std_msgs::Float64>(kEntropyTopic, 1, /*latch=*/true);
   posterior_publisher_ = private_nh_.advertise<MapPosterior>(kPosteriorTopic, 1, /*latch=*/true);
+  correction_publisher_ = private_nh_.advertise<MapCorrection>(kCorrectionTopic, 10);
   initial_pose_subscriber_ = nh_.subscribe(kInitialPoseTopic, 5, &MapperRos::OnInitialPose, this);
   dynamic_map_service_ = nh_.advertiseService(kDynamicMapService, &MapperRos::OnDynamicMap, this);
   reset_service_ = private_nh_.advertiseService(kResetService, &MapperRos::OnReset, this);
+  set_initial_pose_service_ =
+      private_nh_.advertiseService(kSetInitialPoseService, &MapperRos::OnSetInitialPose, this);
 
   reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<MapperConfig>>(private_nh_);
   reconfigure_server_->setCallback(
       [this](MapperConfig& config, uint32_t level) { OnReconfigure(config, level); });
 
-  scan_subscriber_.subscribe(nh_, kScanTopic, 5);
-  scan_filter_ = std::make_unique<tf2_ros::MessageFilter<sensor_msgs::LaserScan>>(
-      scan_subscriber_, tf_buffer_, options_.odom_frame, 5, nh_);
-  scan_filter_->registerCallback(&MapperRos::OnScan, this);
-  scan_filter_->registerFailureCallback(
-      [this](const sensor_msgs::LaserScan::ConstPtr& msg, tf2_ros::filter_failure_reasons::FilterFailureReason reason) {
-        OnScanWithoutTransform(msg, reason);
-      });
+  scan_subscriber_ = nh_.subscribe(kScanTopic, 5, &MapperRos::OnScan, this, ros::TransportHints().tcpNoDelay());
   ROS_INFO("mapper_node: %d particles, %.3f m cells, seed %llu; waiting for '%s' in frame %s",
            mapper_options_.num_particles, mapper_options_.grid.resolution_meters,
            static_cast<unsigned long long>(mapper_options_.seed), scan_subscriber_.getTopic().c_str(),
            options_.odom_frame.c_str());
 }
 
-void MapperRos::OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& msg,
-                                       tf2_ros::filter_failure_reasons::FilterFailureReason) {
-  ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: no transform %s -> %s at %.3f: scan skipped",
-                    options_.odom_frame.c_str(), msg->header.frame_id.c_str(), msg->header.stamp.toSec());
+void MapperRos::OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+  std::string error;
+  if (!SetPendingInitialPose(*msg, &error)) ROS_WARN("mapper_node: initial pose ignored: %s", error.c_str());
 }
 
-void MapperRos::OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
-  if (msg->header.frame_id != options_.map_frame) {
-    ROS_WARN("mapper_node: initial pose in frame '%s' ignored: it must be in '%s'", msg->header.frame_id.c_str(),
-             options_.map_frame.c_str());
-    return;
+bool MapperRos::OnSetInitialPose(SetInitialPose::Request& request, SetInitialPose::Response& response) {
+  response.success = SetPendingInitialPose(request.pose, &response.message);
+  if (response.success) response.message = "applied at the first scan at or after its stamp";
+  return true;
+}
+
+bool MapperRos::SetPendingInitialPose(const geometry_msgs::PoseWithCovarianceStamped& pose, std::string* error) {
+  if (pose.header.frame_id != options_.map_frame) {
+    *error = "frame '" + pose.header.frame_id + "': it must be in '" + options_.map_frame + "'";
+    return false;
   }
-  const core::Pose2d base_in_map = ToPose2d(msg->pose.pose);
-  const geometry_msgs::Quaternion& q = msg->pose.pose.orientation;
+  const core::Pose2d base_in_map = ToPose2d(pose.pose.pose);
+  const geometry_msgs::Quaternion& q = pose.pose.pose.orientation;
   const double squared_norm = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
   if (!base_in_map.IsFinite() || !(squared_norm > 1e-12)) {  // NaN fails the comparison too
-    ROS_WARN("mapper_node: initial pose ignored: non-finite position or orientation, or a zero quaternion");
-    return;
+    *error = "non-finite position or orientation, or a zero quaternion";
+    return false;
   }
-  pending_initial_pose_ = InitialPose{msg->header.stamp, base_in_map};
+  if (!pose.header.stamp.isZero() && pose.header.stamp <= last_scan_stamp_) {
+    ROS_WARN("mapper_node: initial pose at %.3f came after the scan at %.3f: applied at the next scan",
+             pose.header.stamp.toSec(), last_scan_stamp_.toSec());
+  }
+  pending_initial_pose_ = InitialPose{pose.header.stamp, base_in_map};
+  return true;
 }
 
 void MapperRos::RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom) {
@@ -108,20 +118,42 @@ void MapperRos::RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core:
             initial.base_in_map.theta, options_.map_frame.c_str());
 }
 
+void MapperRos::WaitForOdometry(const sensor_msgs::LaserScan& scan) {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(kTransformWaitSeconds);
+  while (!tf_buffer_.canTransform(options_.odom_frame, scan.header.frame_id, scan.header.stamp) &&
+         ros::WallTime::now() < deadline && ros::ok()) {
+    try {  // odometry newer than the scan is there: the scan's has been dropped from the buffer, or never comes
+      if (tf_buffer_.lookupTransform(options_.odom_frame, scan.header.frame_id, ros::Time(0)).header.stamp >=
+          scan.header.stamp) {
+        return;
+      }
+    } catch (const tf2::TransformException&) {  // none yet
+    }
+    ros::WallDuration(0.0002).sleep();  // the tf listener fills the buffer on its own thread meanwhile
+  }
+}
+
 void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
-  if (++scans_received_ % options_.throttle_scans != 0) return;
+  last_scan_stamp_ = msg->header.stamp;
+  if (++scans_received_ % options_.throttle_scans != 0) {
+    PublishMapToOdom(msg->header.stamp, false);
+    return;
+  }
   core::RangeScan scan;
   std::string error;
   if (!ToRangeScan(*msg, &scan, &error)) {
     ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: %s: scan skipped", error.c_str());
+    PublishMapToOdom(msg->header.stamp, false);
     return;
   }
+  WaitForOdometry(*msg);
   core::Pose2d laser_in_odom;
   try {
     laser_in_odom = ToPose2d(tf_buffer_.lookupTransform(options_.odom_frame, msg->header.frame_id,
                                                         msg->header.stamp).transform);
   } catch (const tf2::TransformException& e) {
     ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: %s: scan skipped", e.what());
+    PublishMapToOdom(msg->header.stamp, false);
     return;
   }
   RelocalizeBefore(*msg, laser_in_odom);
@@ -147,16 +179,27 @@ void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
       PublishMap(grid, msg->header.stamp);
     }
   }
-  PublishMapToOdom(msg->header.stamp);
+  PublishMapToOdom(msg->header.stamp, core::IsIntegrated(status));
 }
 
-void MapperRos::PublishMapToOdom(const ros::Time& scan_stamp) {
+void MapperRos::PublishMapToOdom(const ros::Time& scan_stamp, bool integrated) {
   geometry_msgs::TransformStamped t;
   t.header.stamp = scan_stamp + ros::Duration(options_.transform_tolerance_seconds);
   t.header.frame_id = options_.map_frame;
   t.child_frame_id = options_.odom_frame;
   t.transform = ToTransform(map_to_odom_);
   tf_broadcaster_.sendTransform(t);
+
+  MapCorrection correction;
+  correction.header.stamp = scan_stamp;
+  correction.header.frame_id = options_.map_frame;
+  correction.child_frame_id = options_.odom_frame;
+  correction.map_to_odom.x = map_to_odom_.x;
+  correction.map_to_odom.y = map_to_odom_.y;
+  correction.map_to_odom.theta = map_to_odom_.theta;
+  correction.posterior_sequence = posterior_sequence_;
+  correction.integrated = integrated;
+  correction_publisher_.publish(correction);
 }
 
 void MapperRos::PublishMap(const core::DenseGrid& grid, const ros::Time& stamp) {

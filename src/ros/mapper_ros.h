@@ -8,18 +8,17 @@
 
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
-#include <message_filters/subscriber.h>
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/message_filter.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "param_loading.h"
+#include "rl_slam/SetInitialPose.h"
 #include "rl_slam/core/rbpf_mapper.h"
 
 namespace rl_slam::ros_glue {
@@ -33,16 +32,20 @@ class MapperRos {
 
  private:
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  // Waits (wall time, bounded) for the scan's odometry on tf, unless it can no longer come.
+  void WaitForOdometry(const sensor_msgs::LaserScan& scan);
   void OnInitialPose(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
+  bool OnSetInitialPose(SetInitialPose::Request& request, SetInitialPose::Response& response);
+  // Makes `pose` the pending initial pose; false, with why, for a pose the mapper cannot use.
+  bool SetPendingInitialPose(const geometry_msgs::PoseWithCovarianceStamped& pose, std::string* error);
   // Hands a pending initial pose to the core if `scan` is the first scan at or after its stamp.
   void RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom);
-  void OnScanWithoutTransform(const sensor_msgs::LaserScan::ConstPtr& msg,
-                              tf2_ros::filter_failure_reasons::FilterFailureReason reason);
   bool OnDynamicMap(nav_msgs::GetMap::Request& request, nav_msgs::GetMap::Response& response);
   bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   void OnReconfigure(MapperConfig& config, uint32_t level);
 
-  void PublishMapToOdom(const ros::Time& scan_stamp);
+  // map -> odom on tf and ~map_correction: once for every scan received, whatever became of it.
+  void PublishMapToOdom(const ros::Time& scan_stamp, bool integrated);
   void PublishMap(const core::DenseGrid& grid, const ros::Time& stamp);
   void PublishPosteriorIfChanged(const core::DenseGrid& grid, const core::MapperStats& stats,
                                  const ros::Time& stamp);
@@ -56,16 +59,17 @@ class MapperRos {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  message_filters::Subscriber<sensor_msgs::LaserScan> scan_subscriber_;
-  std::unique_ptr<tf2_ros::MessageFilter<sensor_msgs::LaserScan>> scan_filter_;
+  ros::Subscriber scan_subscriber_;
 
   ros::Publisher map_publisher_;
   ros::Publisher map_metadata_publisher_;
   ros::Publisher entropy_publisher_;
   ros::Publisher posterior_publisher_;
+  ros::Publisher correction_publisher_;
   ros::Subscriber initial_pose_subscriber_;
   ros::ServiceServer dynamic_map_service_;
   ros::ServiceServer reset_service_;
+  ros::ServiceServer set_initial_pose_service_;
   std::unique_ptr<dynamic_reconfigure::Server<MapperConfig>> reconfigure_server_;
 
   core::Pose2d map_to_odom_;  // identity until the first integrated scan
@@ -75,6 +79,7 @@ class MapperRos {
   };
   std::optional<InitialPose> pending_initial_pose_;
   int64_t scans_received_ = 0;
+  ros::Time last_scan_stamp_;
   nav_msgs::OccupancyGrid published_map_;  // the last map on the topic, answered by dynamic_map
   bool map_published_ = false;
   uint32_t posterior_sequence_ = 0;

@@ -13,7 +13,9 @@ constexpr char kInitialPoseTopic[] = "initialpose";
 // Private (~) names.
 constexpr char kEntropyTopic[] = "entropy";
 constexpr char kPosteriorTopic[] = "map_posterior";
+constexpr char kCorrectionTopic[] = "map_correction";
 constexpr char kResetService[] = "reset";
+constexpr char kSetInitialPoseService[] = "set_initial_pose";
 
 }  // namespace rl_slam::ros_glue
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""mapper_node behind the simulator bridge: it publishes map, map -> odom and the posterior, and serves
-dynamic_map and ~reset."""
+"""mapper_node behind the simulator bridge: it publishes map, map -> odom, the posterior and a correction per scan,
+and serves dynamic_map, ~reset and ~set_initial_pose."""
 
 import math
 import threading
@@ -13,13 +13,14 @@ import tf2_ros
 from geometry_msgs.msg import Point, Pose2D, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
 from nav_msgs.srv import GetMap
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 
-from rl_slam.msg import EpisodeStatus, MapPosterior
-from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
+from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
+from rl_slam.srv import ResetEpisode, ResetEpisodeRequest, SetInitialPose
 
 
 
@@ -33,7 +34,8 @@ class MapperNodeTest(unittest.TestCase):
         subscribers = [rospy.Subscriber(name, kind, cls._store, callback_args=name, queue_size=10)
                        for name, kind in (("map", OccupancyGrid), ("mapper/map_posterior", MapPosterior),
                                           ("mapper/entropy", Float64), ("sim_bridge/episode_status", EpisodeStatus),
-                                          ("sim_bridge/ground_truth", Odometry))]
+                                          ("sim_bridge/ground_truth", Odometry), ("scan", LaserScan),
+                                          ("mapper/map_correction", MapCorrection))]
         cls.cmd_pub = rospy.Publisher("cmd_vel", Twist, queue_size=10)
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
         rospy.wait_for_service("mapper/reset", timeout=TIMEOUT)
@@ -135,8 +137,8 @@ class MapperNodeTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: len(self.history["mapper/entropy"]) >= 3))
 
     def test_4_teleporting_resets_do_not_lose_the_filter(self):
-        # Each reset puts the robot metres away and restarts its odometry there; the bridge's initialpose tells
-        # the mapper, which must go on tracking in the map it has (without it, the filter is lost within a few
+        # Each reset puts the robot metres away and restarts its odometry there; the bridge tells the mapper
+        # (~set_initial_pose), which must go on tracking in the map it has (without it, the filter is lost within a few
         # episodes and the shaped reward's goal distance with it).
         starts = [Pose2D(2.2, -1.5, 2.5), Pose2D(-2.2, 1.5, -0.7), Pose2D(1.0, 1.6, -2.0), Pose2D(-0.5, -1.5, 1.2),
                   Pose2D(2.3, 0.2, 3.0), Pose2D(-2.3, -0.3, 0.3)]
@@ -161,6 +163,39 @@ class MapperNodeTest(unittest.TestCase):
             publisher.publish(pose)
             self.drive(10, v=0.1, w=0.5)
             self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
+
+        set_initial_pose = rospy.ServiceProxy("mapper/set_initial_pose", SetInitialPose)
+        for pose, reason in ((in_odom, "it must be in 'map'"), (not_finite, "non-finite")):
+            answer = set_initial_pose(pose)
+            self.assertFalse(answer.success)
+            self.assertIn(reason, answer.message)
+
+    def test_6_one_correction_per_scan(self):
+        self.start()
+        self.assertTrue(wait_for(lambda: self.get("sim_bridge/episode_status").step == 0))
+        reset = self.get("sim_bridge/episode_status").header.stamp
+        self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == reset))
+        with self.lock:
+            self.history["scan"], self.history["mapper/map_correction"] = [], []
+        for _ in range(30):  # in step with the mapper, as reward_server_node keeps training
+            self.drive(1, v=0.2, w=0.3)
+            step = self.get("sim_bridge/episode_status").header.stamp
+            self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == step),
+                            f"no correction for the scan at {step.to_sec():.2f}; the latest is at "
+                            f"{self.get('mapper/map_correction').header.stamp.to_sec():.2f}")
+        self.assertTrue(wait_for(lambda: self.get("scan").header.stamp == step))
+        with self.lock:
+            scans = [m.header.stamp for m in self.history["scan"]]
+            corrections = list(self.history["mapper/map_correction"])
+        self.assertEqual([c.header.stamp for c in corrections], scans)
+        self.assertTrue(any(c.integrated for c in corrections))
+        latest = corrections[-1]
+        self.assertEqual(latest.posterior_sequence, self.get("mapper/map_posterior").sequence)
+        on_tf_stamp = latest.header.stamp + rospy.Duration(0.1)  # ~transform_tolerance, default 0.1 s
+        self.assertTrue(wait_for(lambda: self.tf_buffer.can_transform("map", "odom", on_tf_stamp)))
+        on_tf = self.tf_buffer.lookup_transform("map", "odom", on_tf_stamp).transform
+        self.assertAlmostEqual(on_tf.translation.x, latest.map_to_odom.x, places=6)
+        self.assertAlmostEqual(on_tf.translation.y, latest.map_to_odom.y, places=6)
 
 
 if __name__ == "__main__":

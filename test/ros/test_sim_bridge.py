@@ -106,6 +106,7 @@ class SimBridgeTest(unittest.TestCase):
         for i in range(1, 21):
             status = self.step(0.2, 0.3)
             self.assertEqual(status.header.stamp.to_nsec() - start, i * 100_000_000)
+            self.assertTrue(status.mapper_scan)  # ~mapper_scan_every 1: a mapper scan with every step
         self.assertTrue(wait_for(lambda: len(self.clock_stamps) >= 20))
         with self.lock:
             stamps = list(self.clock_stamps)

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, and a
-second run with resume:=true continues the first."""
+"""train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
+with resume:=true continues the first, and another run of the same seed repeats the first, rewards included."""
 
 import csv
 import json
@@ -56,9 +56,17 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)
         self.assertEqual(summary["reward"], "slam")
+        self.assertEqual(summary["ddpg"]["n_step"], 3)  # the launch's default agent is config/ddpg_td3.yaml's
         first_rows = rows(output_dir)
         self.assertEqual(len(first_rows), 3)
         self.assertEqual(int(first_rows[-1]["env_steps"]), summary["env_steps"])
+
+        # The shaped reward's map term and the filter's pose come from the mapper, a process of its own: the same
+        # seed must still give the same returns, however the processes were scheduled.
+        repeat_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        repeat = train(repeat_dir, 3, resume=False)
+        self.assertIn("ddpg_agent: done", repeat.stdout, repeat.stdout[-3000:])
+        self.assertEqual(rows(repeat_dir), first_rows)
 
         second = train(output_dir, 5, resume=True)
         self.assertIn("resumed from", second.stdout, second.stdout[-3000:])

@@ -1,23 +1,32 @@
 """reward_server_node: the reward of every step, from the bridge's episode status, the mapper's posterior and the
-particle filter's pose (tf map -> base_link), published as a topic synchronised with the step (same stamp)."""
+particle filter's pose (map -> base_link), published as a topic synchronised with the step (same stamp).
+
+In lockstep the simulated world stands still until the agent has the step's reward, so the server waits for the
+mapper's result of the step's scan (its ~map_correction, and the ~map_posterior that names): every run of a seed
+then gets the same rewards, however the processes were scheduled."""
 
 from __future__ import annotations
 
 import dataclasses
 import time
 from dataclasses import dataclass
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 import rospy
 import tf2_ros
 
-from rl_slam.msg import EpisodeStatus, MapPosterior, RewardTerms
+from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior, RewardTerms
 from rl_slam.nodes import ros_params
 from rl_slam.reward.params import RewardParams
 from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
+from rl_slam.sim.odometry import compose
 from rl_slam.sim.outcome import Outcome
 
-TRANSFORM_WAIT_S = 1.0  # wall clock: simulated time stands still while the agent waits for this reward
+# Wall clock: simulated time stands still while the agent waits for the reward.
+TRANSFORM_WAIT_S = 1.0
+MAPPER_WAIT_S = 10.0  # above the mapper's own wait for a scan's odometry (1 s), so that a skipped scan answers too
+MAPPER_SLOW_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -31,6 +40,16 @@ class RewardServerParams:
     odometry alone (odom -> base_link)."""
 
 
+class _Posterior(NamedTuple):
+    sequence: int
+    cells: np.ndarray
+    """(N, 2) centres of the occupied cells, in the map frame."""
+    confidence: float
+
+
+_NO_MAP = _Posterior(0, np.zeros((0, 2)), 0.0)
+
+
 def _quaternion_yaw(q) -> float:
     return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
 
@@ -39,13 +58,14 @@ class RewardServerNode:
     def __init__(self) -> None:
         self.reward = ros_params.load(RewardParams, "~reward")
         self.params = ros_params.load(RewardServerParams, "~", nested=("reward",))
-        self._cells = np.zeros((0, 2))
-        self._confidence = 0.0
-        self._sequence = 0
+        self._posterior: Optional[_Posterior] = None
+        self._correction: Optional[MapCorrection] = None
         self._tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self._tf)
         self._pub = rospy.Publisher("~reward", RewardTerms, queue_size=10, tcp_nodelay=True)
-        rospy.Subscriber("mapper/map_posterior", MapPosterior, self._on_posterior, queue_size=1)
+        rospy.Subscriber("mapper/map_posterior", MapPosterior, self._on_posterior, queue_size=5)
+        self._correction_sub = rospy.Subscriber("mapper/map_correction", MapCorrection, self._on_correction,
+                                                queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, self._on_status, queue_size=10,
                          tcp_nodelay=True)
         self._start_reconfigure()
@@ -72,11 +92,44 @@ class RewardServerNode:
         return config
 
     def _on_posterior(self, msg: MapPosterior) -> None:
-        self._cells = np.stack([np.asarray(msg.occupied_x), np.asarray(msg.occupied_y)], axis=1)
-        self._confidence = float(msg.map_confidence)
-        self._sequence = msg.sequence
+        cells = np.stack([np.asarray(msg.occupied_x), np.asarray(msg.occupied_y)], axis=1)
+        self._posterior = _Posterior(msg.sequence, cells, float(msg.map_confidence))
 
-    def _robot_pose(self, stamp):
+    def _on_correction(self, msg: MapCorrection) -> None:
+        self._correction = msg
+
+    def _mapper_result(self, status: EpisodeStatus) -> Tuple[Optional[MapCorrection], Optional[_Posterior]]:
+        """The mapper's correction and posterior after the step's scan; the latest ones for a step without a scan,
+        without a mapper, or when the mapper does not answer in time. The posterior is None before the mapper's
+        first one (or its first since a reset): no map yet."""
+        start = time.monotonic()
+        needed = self.reward.shaped or self.params.use_particle_filter_pose
+        while needed and status.mapper_scan and self._correction_sub.get_num_connections() > 0:
+            correction, posterior = self._correction, self._posterior
+            if correction is not None and correction.header.stamp >= status.header.stamp and (
+                    correction.posterior_sequence == 0
+                    or (posterior is not None and posterior.sequence == correction.posterior_sequence)):
+                waited = time.monotonic() - start
+                if waited > MAPPER_SLOW_S:
+                    rospy.logwarn_throttle(5.0, "reward_server: the mapper took %.1f s for the scan at %.2f"
+                                           % (waited, status.header.stamp.to_sec()))
+                break
+            if time.monotonic() - start > MAPPER_WAIT_S or rospy.is_shutdown():
+                rospy.logwarn_throttle(
+                    5.0, "reward_server: no mapper result for the scan at %.2f within %.0f s (latest: correction at "
+                    "%s for posterior %s, posterior %s): using the latest" % (
+                        status.header.stamp.to_sec(), MAPPER_WAIT_S,
+                        "%.2f" % correction.header.stamp.to_sec() if correction else "none",
+                        correction.posterior_sequence if correction else "-",
+                        posterior.sequence if posterior else "none"))
+                break
+            time.sleep(0.0002)
+        correction, posterior = self._correction, self._posterior
+        if correction is not None and correction.posterior_sequence == 0:
+            posterior = None
+        return correction, posterior
+
+    def _robot_pose(self, stamp, correction: Optional[MapCorrection]):
         p = self.params
         deadline = time.monotonic() + TRANSFORM_WAIT_S
         while not self._tf.can_transform(p.odom_frame, p.base_frame, stamp):
@@ -84,38 +137,33 @@ class RewardServerNode:
                 return None
             time.sleep(0.0002)
         odom_to_base = self._tf.lookup_transform(p.odom_frame, p.base_frame, stamp).transform
-        x, y = odom_to_base.translation.x, odom_to_base.translation.y
-        yaw = _quaternion_yaw(odom_to_base.rotation)
-        if p.use_particle_filter_pose:
-            # The latest correction: the mapper integrates scans only after enough motion, and may lag a step.
-            try:
-                correction = self._tf.lookup_transform(p.map_frame, p.odom_frame, rospy.Time(0)).transform
-            except tf2_ros.TransformException:
-                rospy.logwarn_throttle(10.0, "reward_server: no %s -> %s yet: using odometry" %
-                                       (p.map_frame, p.odom_frame))
-                return x, y, yaw
-            c_yaw = _quaternion_yaw(correction.rotation)
-            c, s = np.cos(c_yaw), np.sin(c_yaw)
-            x, y = correction.translation.x + c * x - s * y, correction.translation.y + s * x + c * y
-            yaw += c_yaw
-        return x, y, yaw
+        pose = (odom_to_base.translation.x, odom_to_base.translation.y, _quaternion_yaw(odom_to_base.rotation))
+        if not p.use_particle_filter_pose:
+            return pose
+        if correction is None:
+            rospy.logwarn_throttle(10.0, "reward_server: no map correction from the mapper yet: using odometry")
+            return pose
+        c = correction.map_to_odom
+        return compose((c.x, c.y, c.theta), pose)
 
     def _on_status(self, status: EpisodeStatus) -> None:
         if status.step == 0:
             return  # a reset: no action was taken, no reward is due
-        pose = self._robot_pose(status.header.stamp)
+        correction, posterior = self._mapper_result(status)
+        pose = self._robot_pose(status.header.stamp, correction)
         if pose is None:
             rospy.logwarn_throttle(5.0, "reward_server: no %s -> %s at %.2f: step %d of episode %d gets no reward"
                                    % (self.params.odom_frame, self.params.base_frame, status.header.stamp.to_sec(),
                                       status.step, status.episode))
             return
+        posterior = posterior or _NO_MAP
         distance = float(np.hypot(status.goal.x - pose[0], status.goal.y - pose[1]))
-        occupied = occupied_cells_in_view(self._cells, pose, self.reward)
-        terms = compute_reward(distance, Outcome(status.outcome), occupied, self._confidence, self.reward)
+        occupied = occupied_cells_in_view(posterior.cells, pose, self.reward)
+        terms = compute_reward(distance, Outcome(status.outcome), occupied, posterior.confidence, self.reward)
         msg = RewardTerms(episode=status.episode, step=status.step, event=status.outcome, reward=terms.total,
                           distance_term=terms.distance_term, map_term=terms.map_term, event_term=terms.event_term,
-                          goal_distance=distance, map_confidence=self._confidence,
-                          occupied_in_view=terms.occupied_in_view, posterior_sequence=self._sequence)
+                          goal_distance=distance, map_confidence=posterior.confidence,
+                          occupied_in_view=terms.occupied_in_view, posterior_sequence=posterior.sequence)
         msg.header.stamp = status.header.stamp
         msg.header.frame_id = self.params.map_frame
         self._pub.publish(msg)

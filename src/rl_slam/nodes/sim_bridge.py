@@ -29,7 +29,7 @@ from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.simulator import Simulator
 from rl_slam.sim.world import WorldError, load_world
-from rl_slam.srv import LoadWorld, LoadWorldResponse, ResetEpisode, ResetEpisodeResponse
+from rl_slam.srv import LoadWorld, LoadWorldResponse, ResetEpisode, ResetEpisodeResponse, SetInitialPose
 
 
 @dataclass(frozen=True)
@@ -52,8 +52,12 @@ class BridgeParams:
     """Publish `scan` (the mapper's dense scan, the costliest part of a step) every N steps; 0: never. The mapper
     only integrates a scan after enough motion, so training may thin it; agent_scan is published every step."""
     publish_initial_pose: bool = True
-    """Publish the true start pose of every episode on `initialpose`: a reset teleports the robot, which no
-    odometry sees, so the mapper is told where it was put (as a person does with RViz's 2D Pose Estimate)."""
+    """Tell the mapper the true start pose of every episode: a reset teleports the robot, which no odometry sees,
+    so the mapper is told where it was put (as a person does with RViz's 2D Pose Estimate)."""
+    initial_pose_service: str = "mapper/set_initial_pose"
+    """Hand the start pose to this service (mapper_node's) before the episode's first scan, so that the mapper has
+    it before that scan however the processes are scheduled; where it is not offered (or empty), publish it on
+    `initialpose`, which a scan published just after can overtake."""
     auto_reset: bool = False
     """Start the next episode by itself when one ends (demos); a training agent calls ~reset_episode instead."""
     world_frame: str = "map"
@@ -88,6 +92,7 @@ class SimBridgeNode:
         self._status_pub = rospy.Publisher("~episode_status", EpisodeStatus, queue_size=10)
         self._goal_pub = rospy.Publisher("~goal", PoseStamped, queue_size=1, latch=True)
         self._initial_pose_pub = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=10)
+        self._initial_pose_proxy = None  # a persistent rospy.ServiceProxy once the service has been found
         self._markers_pub = rospy.Publisher("~markers", MarkerArray, queue_size=1, latch=True)
         self._tf = tf2_ros.TransformBroadcaster()
         self._tf_static = tf2_ros.StaticTransformBroadcaster()
@@ -204,15 +209,17 @@ class SimBridgeNode:
         self._tf.sendTransform(_transform(stamp, p.odom_frame, p.base_frame, odom_pose))
         self._odom_pub.publish(_odometry(stamp, p.odom_frame, p.base_frame, odom_pose, sim.velocity))
         self._truth_pub.publish(_odometry(stamp, p.world_frame, p.base_frame, sim.pose, sim.velocity))
+        mapper_scan = p.mapper_scan_every > 0 and self._steps_published % p.mapper_scan_every == 0
         for name, publisher in self._scan_pubs.items():
-            if name == "scan" and (p.mapper_scan_every == 0 or self._steps_published % p.mapper_scan_every):
+            if name == "scan" and not mapper_scan:
                 continue
             publisher.publish(_laser_scan(stamp, p.laser_frame, self.lidars[name], sim.scan(name),
                                           p.control_period))
         self._steps_published += 1
         status = EpisodeStatus(episode=self.nav.episode.index, step=self.nav.steps, outcome=int(outcome),
                                goal_distance=self.nav.goal_distance(),
-                               goal=Point(self.nav.episode.goal[0], self.nav.episode.goal[1], 0.0))
+                               goal=Point(self.nav.episode.goal[0], self.nav.episode.goal[1], 0.0),
+                               mapper_scan=mapper_scan)
         status.header.stamp = stamp
         status.header.frame_id = p.world_frame
         self._status_pub.publish(status)
@@ -232,7 +239,25 @@ class SimBridgeNode:
             x, y, yaw = self.nav.simulator.pose
             start.pose.pose.position.x, start.pose.pose.position.y = x, y
             _, _, start.pose.pose.orientation.z, start.pose.pose.orientation.w = _quaternion_z(yaw)
-            self._initial_pose_pub.publish(start)
+            if not self._hand_initial_pose(start):
+                self._initial_pose_pub.publish(start)
+
+    def _hand_initial_pose(self, start: PoseWithCovarianceStamped) -> bool:
+        """True once the mapper's service has answered (accepted or refused, which it logs); False where no
+        service is offered."""
+        name = self.params.initial_pose_service
+        if not name:
+            return False
+        try:
+            if self._initial_pose_proxy is None:
+                self._initial_pose_proxy = rospy.ServiceProxy(name, SetInitialPose, persistent=True)
+            answer = self._initial_pose_proxy(start)
+        except (rospy.ServiceException, rospy.ROSException):
+            self._initial_pose_proxy = None  # not (or no longer) offered: retried at the next episode
+            return False
+        if not answer.success:
+            rospy.logwarn("sim_bridge: %s refused the start pose: %s", name, answer.message)
+        return True
 
     def _publish_laser_mount(self) -> None:
         x, y, z = self.nav.simulator.robot.laser_offset

@@ -1,6 +1,7 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=200000]
                                     [seed:=0] [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
+                                    [repeatable:=true]
      By default the agent variant that learns here (config/ddpg_td3.yaml) for 2e5 steps, about an hour on 2 cores;
      the paper's agent exactly: config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 (README "Training").
      Ends when training and the final evaluation are done; results in output_dir. -->
@@ -20,6 +21,8 @@
   <arg name="mapper_scan_every" default="1" doc="publish the mapper's 360-beam scan every N steps"/>
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
   <arg name="agent" default="true" doc="false: the stack without ddpg_agent_node, for another agent on RosNavEnv"/>
+  <arg name="repeatable" default="false"
+       doc="true: each reward waits for the mapper's result of its step, so the same seed gives the same run (slower)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -40,6 +43,7 @@
 
   <node pkg="rl_slam" type="reward_server_node" name="reward_server" output="log" required="true">
     <param name="reward/shaped" value="$(eval reward == 'slam')"/>
+    <param name="wait_for_mapper" value="$(arg repeatable)"/>
   </node>
 
   <node if="$(arg agent)" pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">

@@ -22,13 +22,13 @@ def free_port():
         return s.getsockname()[1]
 
 
-def train(output_dir, episodes, resume):
+def train(output_dir, episodes, resume, repeatable=False):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
                ROS_HOME=tempfile.mkdtemp(prefix="train_launch_test_"))
     command = ["roslaunch", "-p", str(port), "rl_slam", "train.launch", f"episodes:={episodes}",
                f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
-               "eval_episodes:=3", "seed:=2"]
+               "eval_episodes:=3", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
     return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=180)
 
@@ -41,7 +41,7 @@ def rows(output_dir):
 class TrainLaunchTest(unittest.TestCase):
     def test_train_then_resume(self):
         output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
-        first = train(output_dir, 3, resume=False)
+        first = train(output_dir, 3, resume=False, repeatable=True)
         self.assertIn("ddpg_agent: done", first.stdout, first.stdout[-3000:])
         for name in ("episodes.csv", "checkpoint.pt", "actor.pt", "summary.json", "collision_ratio.png",
                      "success_rate.png", "episode_return.png"):
@@ -61,10 +61,10 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(len(first_rows), 3)
         self.assertEqual(int(first_rows[-1]["env_steps"]), summary["env_steps"])
 
-        # The shaped reward's map term and the filter's pose come from the mapper, a process of its own: the same
-        # seed must still give the same returns, however the processes were scheduled.
+        # The shaped reward's map term and the filter's pose come from the mapper, a process of its own: with
+        # repeatable:=true the same seed must still give the same returns, however the processes were scheduled.
         repeat_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
-        repeat = train(repeat_dir, 3, resume=False)
+        repeat = train(repeat_dir, 3, resume=False, repeatable=True)
         self.assertIn("ddpg_agent: done", repeat.stdout, repeat.stdout[-3000:])
         self.assertEqual(rows(repeat_dir), first_rows)
 

@@ -1,9 +1,9 @@
 """reward_server_node: the reward of every step, from the bridge's episode status, the mapper's posterior and the
 particle filter's pose (map -> base_link), published as a topic synchronised with the step (same stamp).
 
-In lockstep the simulated world stands still until the agent has the step's reward, so the server waits for the
-mapper's result of the step's scan (its ~map_correction, and the ~map_posterior that names): every run of a seed
-then gets the same rewards, however the processes were scheduled."""
+With ~wait_for_mapper, the server waits for the mapper's result of the step's scan (its ~map_correction, and the
+~map_posterior that names): in lockstep the simulated world stands still meanwhile, so every run of a seed gets the
+same rewards, however the processes were scheduled."""
 
 from __future__ import annotations
 
@@ -38,6 +38,10 @@ class RewardServerParams:
     use_particle_filter_pose: bool = True
     """True: goal distance from map -> base_link (the mapper's correction of odometry), as the paper; False: from
     odometry alone (odom -> base_link)."""
+    wait_for_mapper: bool = False
+    """True: the reward of a step waits for the mapper's result of that step's scan, so that the same seed gives the
+    same run; False: it takes the mapper's latest result, and the mapper works beside the agent instead of before it
+    (about twice the steps per second in train.launch)."""
 
 
 class _Posterior(NamedTuple):
@@ -103,7 +107,7 @@ class RewardServerNode:
         without a mapper, or when the mapper does not answer in time. The posterior is None before the mapper's
         first one (or its first since a reset): no map yet."""
         start = time.monotonic()
-        needed = self.reward.shaped or self.params.use_particle_filter_pose
+        needed = self.params.wait_for_mapper and (self.reward.shaped or self.params.use_particle_filter_pose)
         while needed and status.mapper_scan and self._correction_sub.get_num_connections() > 0:
             correction, posterior = self._correction, self._posterior
             if correction is not None and correction.header.stamp >= status.header.stamp and (

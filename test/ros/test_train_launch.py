@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
-with resume:=true continues the first, and another run of the same seed repeats the first, rewards included."""
+with resume:=true continues the first, and with repeatable:=true another run of the same seed repeats the first,
+rewards included."""
 
 import csv
 import json

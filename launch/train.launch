@@ -4,7 +4,8 @@
                                     [repeatable:=true]
      By default the agent variant that learns here (config/ddpg_td3.yaml) for 2e5 steps, about an hour on 2 cores;
      the paper's agent exactly: config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 (README "Training").
-     Ends when training and the final evaluation are done; results in output_dir. -->
+     Ends when training and the final evaluation are done; results in output_dir (actor.pt: the policy of the
+     best validation). -->
 <launch>
   <arg name="world" default="Env-1" doc="training world: shipped name or YAML path"/>
   <arg name="robot" default="rosbot" doc="rosbot or jackal"/>
@@ -18,6 +19,8 @@
        doc="DDPG hyper-parameters: the TD3 variant with 3-step returns; config/ddpg.yaml is the paper's agent"/>
   <arg name="max_episode_steps" default="1000" doc="training episodes time out after this many steps"/>
   <arg name="eval_episodes" default="100" doc="seeded targets of the final map-less evaluation"/>
+  <arg name="validate_every" default="20000" doc="steps between the map-less validations that choose actor.pt (0: none)"/>
+  <arg name="validation_episodes" default="100" doc="start/goal pairs of each validation (not the evaluation's)"/>
   <arg name="mapper_scan_every" default="1" doc="publish the mapper's 360-beam scan every N steps"/>
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
   <arg name="agent" default="true" doc="false: the stack without ddpg_agent_node, for another agent on RosNavEnv"/>
@@ -54,6 +57,8 @@
     <param name="resume" value="$(arg resume)"/>
     <param name="config" type="str" value="$(arg config)"/>
     <param name="eval_episodes" value="$(arg eval_episodes)"/>
+    <param name="validate_every" value="$(arg validate_every)"/>
+    <param name="validation_episodes" value="$(arg validation_episodes)"/>
   </node>
 
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find rl_slam)/config/sim.rviz"/>

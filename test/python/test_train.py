@@ -1,12 +1,15 @@
 import csv
 
-import numpy as np
+import torch
 
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv
+from rl_slam.eval.runner import policy_validator
+from rl_slam.eval.targets import draw_targets
 from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
 
 configure_torch()
@@ -35,7 +38,7 @@ def test_training_writes_one_csv_row_per_episode_a_checkpoint_and_tensorboard_ev
     assert (tmp_path / "checkpoint.pt").exists()
     assert {row["outcome"] for row in rows} <= {"reached", "collided", "timed_out"}
     assert int(rows[-1]["env_steps"]) == counters["env_steps"]
-    assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_wait"}
+    assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_wait", "validation"}
     assert counters["time_s"]["learner"] > 0
 
 
@@ -52,19 +55,62 @@ def test_same_seed_same_run(tmp_path):
     assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])
 
 
-class AlwaysReached:
-    """Every episode reaches its goal at the first step: the success rate is 1 as soon as 100 episodes exist."""
-
-    def reset(self, seed=None):
-        return np.zeros(44, dtype=np.float32), {}
-
-    def step(self, action):
-        return np.zeros(44, dtype=np.float32), 1.0, True, False, {"outcome": 1}
+def test_without_validation_actor_pt_is_the_last_policy(tmp_path):
+    run(tmp_path, 2)
+    last, delivered = (torch.load(tmp_path / name, weights_only=True) for name in ("actor_last.pt", "actor.pt"))
+    assert all(torch.equal(last[k], delivered[k]) for k in last)
+    assert not (tmp_path / "validations.csv").exists()
 
 
-def test_the_actor_of_the_best_100_episode_window_is_kept(tmp_path):
-    agent = DDPGAgent(44, PARAMS, seed=0)
-    counters = train(AlwaysReached(), agent, 102, tmp_path, seed=0, log=lambda _: None)
-    # First full window of 100 episodes at 100 %: saved then, and not replaced by a later equal one.
-    assert counters["best"] == {"success_rate_100": 1.0, "episode": 100, "env_steps": 100}
-    assert (tmp_path / "actor_best.pt").is_file()
+class ScriptedValidation:
+    """Returns the given success ratios in turn and keeps a copy of each policy it was shown."""
+
+    def __init__(self, successes):
+        self.successes = list(successes)
+        self.policies = []
+
+    def __call__(self, agent):
+        self.policies.append({k: v.clone() for k, v in agent.policy_state_dict().items()})
+        return {"success_ratio": self.successes[len(self.policies) - 1], "collisions": 0, "timeouts": 0,
+                "actions_mean": None}
+
+
+def test_actor_pt_is_the_policy_of_the_best_validation_the_later_of_equals(tmp_path):
+    validate = ScriptedValidation([0.2, 0.5, 0.3, 0.5, 0.4])
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+    counters = train(env, DDPGAgent(44, PARAMS, seed=0), 6, tmp_path, seed=4, log=lambda _: None,
+                     validate=validate, validate_every=20)
+    env.close()
+    steps = [v["env_steps"] for v in counters["validations"]]
+    # After the first episode past every 20 steps, and once more at the end (the last episode).
+    assert len(steps) == len(validate.policies) and steps[-1] == counters["env_steps"]
+    assert all(later > earlier for earlier, later in zip(steps, steps[1:]))
+    assert all(step >= 20 * (i + 1) for i, step in enumerate(steps[:-1]))
+    best = max(range(len(steps)), key=lambda i: (validate.successes[i], i))
+    assert counters["validated"]["env_steps"] == steps[best]
+    delivered = torch.load(tmp_path / "actor.pt", weights_only=True)
+    assert all(torch.equal(delivered[k], validate.policies[best][k]) for k in delivered)
+    with (tmp_path / "validations.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert [int(r["env_steps"]) for r in rows] == steps
+    assert counters["time_s"]["validation"] > 0
+
+
+def test_resumed_run_validates_as_an_uninterrupted_one(tmp_path):
+    def validated_run(output_dir, episodes, resume=False):
+        env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+        validation_env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=5), seed=1)
+        targets = draw_targets(load_world("Env-1"), ROSBOT.radius, count=2, seed=1)
+        counters = train(env, DDPGAgent(44, PARAMS, seed=0), episodes, output_dir, seed=4, resume=resume,
+                         checkpoint_every=2, log=lambda _: None, validate_every=20,
+                         validate=policy_validator(validation_env, targets, PARAMS, max_actions=5, seed=1))
+        env.close()
+        validation_env.close()
+        return counters
+
+    straight = validated_run(tmp_path / "straight", 6)
+    validated_run(tmp_path / "resumed", 4)
+    resumed = validated_run(tmp_path / "resumed", 6, resume=True)
+    # The 4-episode run validated once more at its end (its checkpoint holds that); the schedule goes on by steps.
+    assert [v for v in resumed["validations"] if v["episode"] != 4] == straight["validations"]
+    assert resumed["validated"] == straight["validated"]

@@ -29,7 +29,7 @@ def train(output_dir, episodes, resume, repeatable=False):
                ROS_HOME=tempfile.mkdtemp(prefix="train_launch_test_"))
     command = ["roslaunch", "-p", str(port), "rl_slam", "train.launch", f"episodes:={episodes}",
                f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
-               "eval_episodes:=3", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
+               "eval_episodes:=3", "validation_episodes:=2", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
     return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=180)
 
@@ -44,8 +44,8 @@ class TrainLaunchTest(unittest.TestCase):
         output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
         first = train(output_dir, 3, resume=False, repeatable=True)
         self.assertIn("ddpg_agent: done", first.stdout, first.stdout[-3000:])
-        for name in ("episodes.csv", "checkpoint.pt", "actor.pt", "summary.json", "collision_ratio.png",
-                     "success_rate.png", "episode_return.png"):
+        for name in ("episodes.csv", "checkpoint.pt", "actor.pt", "actor_last.pt", "validations.csv", "summary.json",
+                     "collision_ratio.png", "success_rate.png", "episode_return.png"):
             self.assertTrue((output_dir / name).is_file(), name)
         summary = json.loads((output_dir / "summary.json").read_text())
         for key in ("wall_time_s", "env_steps", "episodes", "steps_per_s", "time_breakdown", "seed", "reward",
@@ -54,6 +54,11 @@ class TrainLaunchTest(unittest.TestCase):
         for key in ("success_ratio", "actions_mean", "actions_std", "collisions", "timeouts"):
             self.assertIn(key, summary["eval"])
         self.assertEqual(summary["eval"]["episodes"], 3)  # the first 3 pairs of worlds/targets/Env-1.yaml
+        self.assertEqual(summary["eval_last"]["episodes"], 3)
+        # A tiny run validates once, at its end: actor.pt is then the last policy.
+        self.assertEqual([v["env_steps"] for v in summary["validations"]], [summary["env_steps"]])
+        self.assertEqual(summary["validated"], summary["validations"][0])
+        self.assertEqual(summary["eval"]["policy"], summary["eval_last"]["policy"])
         self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)
         self.assertEqual(summary["reward"], "slam")

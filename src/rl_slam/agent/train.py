@@ -9,7 +9,7 @@ import time
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Deque, Dict, Optional
+from typing import Any, Callable, Deque, Dict, List, Optional
 
 from .ddpg import DDPGAgent, save_atomically
 
@@ -25,31 +25,38 @@ def episode_seed(seed: int, episode: int) -> int:
 
 def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, resume: bool = False,
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
-          log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None) -> Dict[str, Any]:
+          log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None,
+          validate: Optional[Callable[[DDPGAgent], Dict[str, Any]]] = None,
+          validate_every: int = 20000) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
-    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_best.pt (the policy
-    at the highest success rate over the last 100 training episodes so far, counters["best"] says when: training
-    success can fall late) and, with `tensorboard`, event files in output_dir/tensorboard (rollout/, train/, slam/, time/
-    keys over environment steps). Returns the counters.
+    output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_last.pt (the policy
+    at the end), output_dir/actor.pt (the policy training delivers, see below) and, with `tensorboard`, event files
+    in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters.
+
+    With `validate` (the policy's agent -> a summary with "success_ratio", e.g. of map-less episodes on targets
+    that are not the evaluation's), the policy is validated after the first episode past every `validate_every`
+    steps and at the end; actor.pt is the policy of the validation with the highest success (the later of equals),
+    counters["validated"] says which, and output_dir/validations.csv lists them all. Training success can fall
+    late, and the training window (the online actor, with noise) is a poor judge of the target actor. Without
+    `validate`, actor.pt is the policy at the end.
 
     The DDPG update of each step runs on a worker thread while the environment executes the step's action (the
     simulator, mapper and reward server of a ROS stack then work on the other core); the update samples the
     buffer before the new transition is added, so a run is as repeatable as a sequential one."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
-    counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed,
-                                "time_s": {"environment": 0.0, "policy": 0.0, "learner": 0.0,
-                                           "learner_wait": 0.0}}
+    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
+    # the environment), waiting for an update still running when the environment was done, and validating.
+    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_wait": 0.0, "validation": 0.0}
+    counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
     if resume and checkpoint.exists():
         counters.update(agent.load(checkpoint))
         log(f"resumed from {checkpoint}: episode {counters['episodes']}, {counters['env_steps']} steps")
-    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
-    # the environment), and waiting for an update still running when the environment was done.
-    timing = counters["time_s"]
-    timing.setdefault("learner_wait", 0.0)
+    timing.update(counters.get("time_s", {}))  # a checkpoint of an older version may lack some keys
+    counters["time_s"] = timing
     csv_path = output_dir / "episodes.csv"
-    rows = _read_rows(csv_path)[: counters["episodes"]] if resume else []
+    rows = read_csv_rows(csv_path)[: counters["episodes"]] if resume else []
     with csv_path.open("w", newline="") as stream:
         writer = csv.DictWriter(stream, EPISODE_COLUMNS)
         writer.writeheader()
@@ -119,13 +126,14 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
         if events is not None:
             _log_scalars(events, row, counters["env_steps"])
-        best = counters.get("best", {}).get("success_rate_100", 0.0)
-        if len(outcomes) == outcomes.maxlen and row["success_rate_100"] > best:
-            save_atomically(agent.policy_state_dict(), output_dir / "actor_best.pt")
-            counters["best"] = {"success_rate_100": row["success_rate_100"], "episode": counters["episodes"],
-                                "env_steps": counters["env_steps"]}
         last = counters["episodes"] == episodes or (max_env_steps is not None
                                                     and counters["env_steps"] >= max_env_steps)
+        if validate is not None and (last or counters["env_steps"] >= _next_validation(counters, validate_every)):
+            clock = time.perf_counter()
+            validation = _validate(validate, agent, counters, output_dir, log)
+            timing["validation"] += time.perf_counter() - clock
+            if events is not None:  # SB3's EvalCallback key
+                events.add_scalar("eval/success_rate", validation["success_ratio"], counters["env_steps"])
         if counters["episodes"] % log_every == 0 or last:
             log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
                 f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
@@ -136,7 +144,43 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     learner.shutdown()
     if events is not None:
         events.close()
+    save_atomically(agent.policy_state_dict(), output_dir / "actor_last.pt")
+    if validate is None:
+        save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
     return counters
+
+
+VALIDATION_COLUMNS = ["env_steps", "episode", "success_ratio", "collisions", "timeouts", "actions_mean"]
+
+
+def _next_validation(counters: Dict[str, Any], every: int) -> int:
+    """The first multiple of `every` steps past the last validation (by steps, so a resumed run keeps to it)."""
+    previous = counters["validations"][-1]["env_steps"] if counters["validations"] else 0
+    return (previous // every + 1) * every
+
+
+def _validate(validate: Callable[[DDPGAgent], Dict[str, Any]], agent: DDPGAgent, counters: Dict[str, Any],
+              output_dir: Path, log: Callable[[str], None]) -> Dict[str, Any]:
+    """Validates the current policy, records it in counters and validations.csv, and makes it actor.pt if no
+    earlier validation was more successful; returns its entry."""
+    result = validate(agent)
+    entry = {"env_steps": counters["env_steps"], "episode": counters["episodes"],
+             **{k: result.get(k) for k in VALIDATION_COLUMNS[2:]}}
+    counters["validations"].append(entry)
+    best = counters.get("validated")
+    if best is None or entry["success_ratio"] >= best["success_ratio"]:
+        save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
+        counters["validated"] = entry
+        verdict = "now actor.pt"
+    else:
+        verdict = f"actor.pt stays the policy at {best['env_steps']} steps ({best['success_ratio']:.0%})"
+    with (output_dir / "validations.csv").open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, VALIDATION_COLUMNS)
+        writer.writeheader()
+        writer.writerows(counters["validations"])
+    log(f"validation at {entry['env_steps']} steps (episode {entry['episode']}): success "
+        f"{entry['success_ratio']:.0%}; {verdict}")
+    return entry
 
 
 def _timed_updates(agent: DDPGAgent, count: int):
@@ -158,7 +202,8 @@ def _log_scalars(writer, row: Dict[str, Any], step: int) -> None:
             writer.add_scalar(key, value, step)
 
 
-def _read_rows(path: Path):
+def read_csv_rows(path: Path) -> List[Dict[str, str]]:
+    """The rows of a CSV file with a header; none where the file does not exist."""
     if not path.exists():
         return []
     with path.open() as stream:

@@ -17,7 +17,7 @@ import hashlib
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -87,6 +87,16 @@ def policy_agent(params: Any, policy_state: Dict[str, Any]) -> Any:
         AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
     agent.actor.load_state_dict(policy_state)
     return agent
+
+
+def policy_validator(env: Any, targets: TargetList, params: Any, max_actions: int = 300,
+                     seed: int = 0) -> Callable[[Any], Dict[str, Any]]:
+    """For training's `validate`: a training agent -> summarise() of its policy (policy_state_dict(), acting
+    without noise) driven over `targets` in `env` as run_episodes does."""
+    def validate(agent: Any) -> Dict[str, Any]:
+        policy = ActorPolicy(policy_agent(params, agent.policy_state_dict()))
+        return summarise(run_episodes(env, policy, targets, max_actions, seed))
+    return validate
 
 
 class BaselinePolicy:

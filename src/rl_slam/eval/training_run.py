@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch, save_atomically
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv, observation_scale
@@ -87,7 +87,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     targets = targets_for(world, ROSBOT)
     targets = targets.first(args.eval_episodes)
     eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
-    save_atomically(agent.policy_state_dict(), args.out / "actor.pt")
     policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
     result = evaluate_to_dir(eval_env, policy, targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),

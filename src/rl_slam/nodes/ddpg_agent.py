@@ -1,5 +1,6 @@
-"""ddpg_agent_node: trains the DDPG agent on the ROS stack (RosNavEnv), then evaluates the final policy map-less
-and writes OUTPUT_DIR/{episodes.csv, checkpoint.pt, actor.pt, summary.json, *.png}."""
+"""ddpg_agent_node: trains the DDPG agent on the ROS stack (RosNavEnv), validating its policy map-less on the way,
+then evaluates the delivered and the last policy map-less and writes OUTPUT_DIR/{episodes.csv, validations.csv,
+checkpoint.pt, actor.pt, actor_last.pt, summary.json, *.png}."""
 
 from __future__ import annotations
 
@@ -12,13 +13,13 @@ import rospy
 import torch
 from std_srvs.srv import Trigger
 
-from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch, save_atomically
+from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
-from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor, policy_agent
-from rl_slam.eval.targets import targets_for
+from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor, policy_validator
+from rl_slam.eval.targets import draw_targets, targets_for
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
@@ -50,6 +51,12 @@ class AgentNodeParams:
     """Actions per evaluation episode (the paper's 300)."""
     eval_seed: int = 0
     """Sensor and odometry noise of evaluation episode i: seed eval_seed + i."""
+    validate_every: int = 20000
+    """Environment steps between validations of the policy (0: none; actor.pt is then the last policy)."""
+    validation_episodes: int = 100
+    """Start/goal pairs of the validation, drawn with validation_seed: not the evaluation's targets."""
+    validation_seed: int = 1
+    """Seed of the validation's pairs (another than the world's target list's) and of its noise."""
     reset_mapper: bool = True
     """Call mapper/reset before training, so that every run maps its world from scratch."""
 
@@ -87,33 +94,41 @@ def main() -> None:
 
     agent = DDPGAgent(44, ddpg, seed=p.seed,
                       observation_scale=observation_scale(AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
+    # Validation and evaluation are map-less, on the ROS-free simulator core: the policy sees only laser, goal and
+    # last action. The evaluation uses the world's fixed target list (the one `rosrun rl_slam evaluate` and the
+    # baseline use); the validation, which chooses actor.pt, pairs of its own.
+    world, robot = load_world(world_name), get_robot(robot_name)
+    targets = targets_for(world, robot).first(p.eval_episodes)
+    validate = None
+    if p.validate_every > 0:
+        if p.validation_seed == targets.seed:
+            rospy.logfatal("ddpg_agent: ~validation_seed %d is the seed of the evaluation's targets: choose another",
+                           p.validation_seed)
+            raise SystemExit(1)
+        validation_env = NavEnv(world, robot, RewardParams(shaped=shaped),
+                                EpisodeParams(max_steps=p.eval_max_steps), seed=p.validation_seed)
+        validate = policy_validator(validation_env, draw_targets(world, robot.radius, p.validation_episodes,
+                                                                 p.validation_seed),
+                                    ddpg, p.eval_max_steps, p.validation_seed)
     try:
         env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
-                         max_env_steps=p.max_env_steps or None)
+                         max_env_steps=p.max_env_steps or None, validate=validate,
+                         validate_every=p.validate_every)
     except (CheckpointError, TimeoutError, ValueError, rospy.ROSException) as exc:
         # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
-    save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
-    plots = write_training_plots(output_dir / "episodes.csv", output_dir,
-                                 f"{world_name}, {'shaped' if shaped else 'standard'} reward, seed {p.seed}")
+    plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
+                                             f"seed {p.seed}")
 
-    # Map-less evaluation on the ROS-free simulator core, on the world's fixed target list (the one
-    # `rosrun rl_slam evaluate` and the baseline use): the policy sees only laser, goal and last action.
-    world, robot = load_world(world_name), get_robot(robot_name)
-    targets = targets_for(world, robot)
-    targets = targets.first(p.eval_episodes)
     eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
                       seed=p.eval_seed)
-    policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
-    evaluation = evaluate_to_dir(eval_env, policy, targets, output_dir / "eval", p.eval_max_steps, p.eval_seed)
-    best = None
-    if "best" in counters:  # the actor of the best training window, on the same targets
-        best = {**counters["best"], **evaluate_to_dir(
-            eval_env, ActorPolicy(load_actor(output_dir / "actor_best.pt", p.config or None)), targets,
-            output_dir / "eval_best", p.eval_max_steps, p.eval_seed)}
+    evaluations = {name: evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
+                                         targets, output_dir / name, p.eval_max_steps, p.eval_seed)
+                   for name, actor in (("eval", "actor.pt"), ("eval_last", "actor_last.pt"))}
+    evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
                "episodes": counters["episodes"],
@@ -121,7 +136,8 @@ def main() -> None:
                "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
-               "eval": evaluation, "eval_best": best, "actor": str(output_dir / "actor.pt"),
+               **evaluations, "validations": counters["validations"], "validated": counters.get("validated"),
+               "actor": str(output_dir / "actor.pt"),
                "plots": [str(x) for x in plots],
                "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
     write_json(output_dir / "summary.json", summary)
@@ -130,7 +146,9 @@ def main() -> None:
     rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, %s; %s",
                   summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
                   100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
-    if best is not None:
-        rospy.loginfo("ddpg_agent: actor_best.pt (episode %d, %.0f %% training success): success %.0f %%",
-                      best["episode"], 100 * best["success_rate_100"], 100 * best["success_ratio"])
+    validated = counters.get("validated")
+    if validated is not None:
+        rospy.loginfo("ddpg_agent: actor.pt is the policy at %d steps (%.0f %% on the validation's targets); the "
+                      "last policy: %.0f %% on the evaluation's", validated["env_steps"],
+                      100 * validated["success_ratio"], 100 * evaluations["eval_last"]["success_ratio"])
     rospy.signal_shutdown("training finished")

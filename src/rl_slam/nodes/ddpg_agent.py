@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import platform
 import subprocess
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,6 +28,9 @@ from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
+
+
+GIL_SWITCH_INTERVAL_S = 0.0001
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,9 @@ def main() -> None:
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
     configure_torch()
+    # The learner thread, the training loop and rospy's receiving threads take turns at the GIL: Python's default
+    # 5 ms turn held the loop's step back behind the learner (README "Training": 77 against 70 steps/s).
+    sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     output_dir = Path(p.output_dir).expanduser()
     world_name = rospy.get_param("sim_bridge/world", "Env-1")
     robot_name = rospy.get_param("sim_bridge/robot", "rosbot")

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """mapper_node behind the simulator bridge: it publishes map, map -> odom, the posterior and a correction per scan,
-and serves dynamic_map, ~reset and ~set_initial_pose."""
+and serves dynamic_map, ~reset (which the bridge calls when it loads another world) and ~set_initial_pose."""
 
 import math
 import threading
@@ -20,7 +20,7 @@ from std_srvs.srv import Trigger
 from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
-from rl_slam.srv import ResetEpisode, ResetEpisodeRequest, SetInitialPose
+from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose
 
 
 
@@ -196,6 +196,18 @@ class MapperNodeTest(unittest.TestCase):
         on_tf = self.tf_buffer.lookup_transform("map", "odom", on_tf_stamp).transform
         self.assertAlmostEqual(on_tf.translation.x, latest.map_to_odom.x, places=6)
         self.assertAlmostEqual(on_tf.translation.y, latest.map_to_odom.y, places=6)
+
+    def test_7_loading_a_world_starts_a_new_map(self):
+        self.assertGreater(self.get("mapper/map_posterior").sequence, 1)  # the map of Env-2 so far
+        with self.lock:
+            self.history["mapper/map_posterior"] = []
+        response = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)(world="Env-3")
+        self.assertTrue(response.success, response.message)
+        self.drive(3, v=0.0, w=0.3)  # turning in place: no collision wherever the episode starts
+        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]))
+        with self.lock:
+            sequences = [m.sequence for m in self.history["mapper/map_posterior"]]
+        self.assertEqual(sequences, list(range(1, len(sequences) + 1)))
 
 
 if __name__ == "__main__":

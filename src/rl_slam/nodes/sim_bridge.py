@@ -18,6 +18,7 @@ from geometry_msgs.msg import Point, Pose2D, PoseStamped, PoseWithCovarianceStam
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
+from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
 from rl_slam.msg import EpisodeStatus
@@ -58,6 +59,9 @@ class BridgeParams:
     """Hand the start pose to this service (mapper_node's) before the episode's first scan, so that the mapper has
     it before that scan however the processes are scheduled; where it is not offered (or empty), publish it on
     `initialpose`, which a scan published just after can overtake."""
+    mapper_reset_service: str = "mapper/reset"
+    """After ~load_world, call this service (mapper_node's ~reset, std_srvs/Trigger) so that the mapper starts a map
+    of the new room; where it is not offered (or empty), the mapper keeps its old map."""
     auto_reset: bool = False
     """Start the next episode by itself when one ends (demos); a training agent calls ~reset_episode instead."""
     world_frame: str = "map"
@@ -194,6 +198,7 @@ class SimBridgeNode:
                 rospy.logwarn("sim_bridge: load_world refused: %s", exc)
                 return LoadWorldResponse(success=False, message=str(exc))
             rospy.set_param("~world", req.world)  # where the baseline planner reads the room it plans on
+            self._reset_mapper()  # before the new episode's start pose and first scan reach it
             self._publish_episode()
             self._publish_step(Outcome.RUNNING)
         rospy.loginfo("sim_bridge: loaded world %s", world.name)
@@ -241,6 +246,18 @@ class SimBridgeNode:
             _, _, start.pose.pose.orientation.z, start.pose.pose.orientation.w = _quaternion_z(yaw)
             if not self._hand_initial_pose(start):
                 self._initial_pose_pub.publish(start)
+
+    def _reset_mapper(self) -> None:
+        name = self.params.mapper_reset_service
+        if not name:
+            return
+        try:
+            answer = rospy.ServiceProxy(name, Trigger)()
+        except (rospy.ServiceException, rospy.ROSException):
+            rospy.loginfo("sim_bridge: no %s service: a mapper keeps its map of the previous world", name)
+            return
+        if not answer.success:
+            rospy.logwarn("sim_bridge: %s failed: %s", name, answer.message)
 
     def _hand_initial_pose(self, start: PoseWithCovarianceStamped) -> bool:
         """True once the mapper's service has answered (accepted or refused, which it logs); False where no

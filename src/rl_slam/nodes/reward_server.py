@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from typing import NamedTuple, Optional, Tuple
+from typing import Callable, NamedTuple, Optional, Tuple
 
 import numpy as np
 import rospy
@@ -106,19 +106,11 @@ class RewardServerNode:
         """The mapper's correction and posterior after the step's scan; the latest ones for a step without a scan,
         without a mapper, or when the mapper does not answer in time. The posterior is None before the mapper's
         first one (or its first since a reset): no map yet."""
-        start = time.monotonic()
         needed = self.params.wait_for_mapper and (self.reward.shaped or self.params.use_particle_filter_pose)
-        while needed and status.mapper_scan and self._correction_sub.get_num_connections() > 0:
-            correction, posterior = self._correction, self._posterior
-            if correction is not None and correction.header.stamp >= status.header.stamp and (
-                    correction.posterior_sequence == 0
-                    or (posterior is not None and posterior.sequence == correction.posterior_sequence)):
-                waited = time.monotonic() - start
-                if waited > MAPPER_SLOW_S:
-                    rospy.logwarn_throttle(5.0, "reward_server: the mapper took %.1f s for the scan at %.2f"
-                                           % (waited, status.header.stamp.to_sec()))
-                break
-            if time.monotonic() - start > MAPPER_WAIT_S or rospy.is_shutdown():
+        if needed and status.mapper_scan:
+            waited = _poll(lambda: self._mapper_answered(status), MAPPER_WAIT_S)
+            if waited is None:
+                correction, posterior = self._correction, self._posterior
                 rospy.logwarn_throttle(
                     5.0, "reward_server: no mapper result for the scan at %.2f within %.0f s (latest: correction at "
                     "%s for posterior %s, posterior %s): using the latest" % (
@@ -126,20 +118,27 @@ class RewardServerNode:
                         "%.2f" % correction.header.stamp.to_sec() if correction else "none",
                         correction.posterior_sequence if correction else "-",
                         posterior.sequence if posterior else "none"))
-                break
-            time.sleep(0.0002)
+            elif waited > MAPPER_SLOW_S:
+                rospy.logwarn_throttle(5.0, "reward_server: the mapper took %.1f s for the scan at %.2f"
+                                       % (waited, status.header.stamp.to_sec()))
         correction, posterior = self._correction, self._posterior
         if correction is not None and correction.posterior_sequence == 0:
             posterior = None
         return correction, posterior
 
+    def _mapper_answered(self, status: EpisodeStatus) -> bool:
+        """Whether the correction of the status's scan and the posterior it names are in (or no mapper listens)."""
+        if self._correction_sub.get_num_connections() == 0:
+            return True
+        correction, posterior = self._correction, self._posterior
+        return correction is not None and correction.header.stamp >= status.header.stamp and (
+            correction.posterior_sequence == 0
+            or (posterior is not None and posterior.sequence == correction.posterior_sequence))
+
     def _robot_pose(self, stamp, correction: Optional[MapCorrection]):
         p = self.params
-        deadline = time.monotonic() + TRANSFORM_WAIT_S
-        while not self._tf.can_transform(p.odom_frame, p.base_frame, stamp):
-            if time.monotonic() > deadline or rospy.is_shutdown():
-                return None
-            time.sleep(0.0002)
+        if _poll(lambda: self._tf.can_transform(p.odom_frame, p.base_frame, stamp), TRANSFORM_WAIT_S) is None:
+            return None
         odom_to_base = self._tf.lookup_transform(p.odom_frame, p.base_frame, stamp).transform
         pose = (odom_to_base.translation.x, odom_to_base.translation.y, _quaternion_yaw(odom_to_base.rotation))
         if not p.use_particle_filter_pose:
@@ -171,6 +170,17 @@ class RewardServerNode:
         msg.header.stamp = status.header.stamp
         msg.header.frame_id = self.params.map_frame
         self._pub.publish(msg)
+
+
+def _poll(ready: Callable[[], bool], timeout_s: float) -> Optional[float]:
+    """Checks `ready` every 0.2 ms of wall time: the seconds waited once it holds; None after timeout_s, or at
+    shutdown."""
+    start = time.monotonic()
+    while not ready():
+        if time.monotonic() - start > timeout_s or rospy.is_shutdown():
+            return None
+        time.sleep(0.0002)
+    return time.monotonic() - start
 
 
 def main() -> None:

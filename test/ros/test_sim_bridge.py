@@ -131,12 +131,18 @@ class SimBridgeTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: "sim_bridge/ground_truth" in self.latest
                                  and abs(self.latest["sim_bridge/ground_truth"].pose.pose.position.x + 2.3) < 1e-6))
         # The teleport is announced to the mapper: the true start pose, in the room's frame, at the reset's stamp.
-        self.assertTrue(wait_for(lambda: "initialpose" in self.latest
-                                 and self.latest["initialpose"].header.stamp == self.status().header.stamp))
+        reset_stamp = self.status().header.stamp
+        self.assertTrue(wait_for(lambda: self._latest_initial_pose_x() == -2.3),
+                        f"no initialpose at the start pose; the latest: {self.latest.get('initialpose')}")
         initial = self.latest["initialpose"]
+        self.assertEqual(initial.header.stamp, reset_stamp)
         self.assertEqual(initial.header.frame_id, "map")
-        self.assertAlmostEqual(initial.pose.pose.position.x, -2.3)
         self.assertAlmostEqual(initial.pose.pose.orientation.w, 1.0)
+
+    def _latest_initial_pose_x(self):
+        with self.lock:
+            initial = self.latest.get("initialpose")
+        return None if initial is None else round(initial.pose.pose.position.x, 6)
 
     def test_reset_refuses_goal_inside_obstacle_or_outside_room(self):
         before = self.start_episode()

@@ -1,4 +1,5 @@
 import csv
+from concurrent.futures import Future
 
 import torch
 
@@ -6,8 +7,10 @@ from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.eval.runner import policy_validator
+from rl_slam.eval.metrics import summarise
+from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
 from rl_slam.eval.targets import draw_targets
+from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
@@ -63,16 +66,21 @@ def test_without_validation_actor_pt_is_the_last_policy(tmp_path):
 
 
 class ScriptedValidation:
-    """Returns the given success ratios in turn and keeps a copy of each policy it was shown."""
+    """Answers the given success ratios in turn (None: the validation fails) and keeps each policy it was shown."""
 
     def __init__(self, successes):
         self.successes = list(successes)
         self.policies = []
 
-    def __call__(self, agent):
-        self.policies.append({k: v.clone() for k, v in agent.policy_state_dict().items()})
-        return {"success_ratio": self.successes[len(self.policies) - 1], "collisions": 0, "timeouts": 0,
-                "actions_mean": None}
+    def __call__(self, policy):
+        self.policies.append({k: v.clone() for k, v in policy.items()})
+        answer = Future()
+        success = self.successes[len(self.policies) - 1]
+        if success is None:
+            answer.set_exception(RuntimeError("the worker died"))
+        else:
+            answer.set_result({"success_ratio": success, "collisions": 0, "timeouts": 0, "actions_mean": None})
+        return answer
 
 
 def test_actor_pt_is_the_policy_of_the_best_validation_the_later_of_equals(tmp_path):
@@ -96,16 +104,51 @@ def test_actor_pt_is_the_policy_of_the_best_validation_the_later_of_equals(tmp_p
     assert counters["time_s"]["validation"] > 0
 
 
+def test_a_failed_validation_is_logged_and_leaves_actor_pt_alone(tmp_path):
+    lines = []
+    validate = ScriptedValidation([None, 0.5, None, None, None, None])
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+    counters = train(env, DDPGAgent(44, PARAMS, seed=0), 6, tmp_path, seed=4, log=lines.append,
+                     validate=validate, validate_every=20)
+    env.close()
+    failed = [line for line in lines if "failed (RuntimeError: the worker died)" in line]
+    assert len(failed) == len(validate.policies) - 1 >= 2  # the schedule went on past the failures
+    assert [v["success_ratio"] for v in counters["validations"]] == [0.5]
+    delivered = torch.load(tmp_path / "actor.pt", weights_only=True)
+    assert all(torch.equal(delivered[k], validate.policies[1][k]) for k in delivered)
+    # With no validation at all, actor.pt is the last policy.
+    validate = ScriptedValidation([None] * 6)
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+    train(env, DDPGAgent(44, PARAMS, seed=0), 6, tmp_path / "none", seed=4, log=lambda _: None, validate=validate,
+          validate_every=20)
+    env.close()
+    last, delivered = (torch.load(tmp_path / "none" / name, weights_only=True) for name in ("actor_last.pt",
+                                                                                           "actor.pt"))
+    assert all(torch.equal(last[k], delivered[k]) for k in last)
+
+
+def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process():
+    spec = ValidationSpec("Env-1", "rosbot", shaped=True, params=PARAMS, episodes=3, seed=1, max_actions=40)
+    policy = DDPGAgent(44, PARAMS, seed=5).policy_state_dict()
+    with PolicyValidator(spec) as validate:
+        in_worker = validate(policy).result(timeout=120)
+    assert isinstance(validate(policy).exception(), RuntimeError)  # a closed validator answers, not raises
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=40), seed=1)
+    targets = draw_targets(load_world("Env-1"), ROSBOT.radius, count=3, seed=1)
+    in_process = summarise(run_episodes(env, ActorPolicy(policy_agent(PARAMS, policy)), targets, 40, seed=1))
+    env.close()
+    assert in_worker == in_process
+
+
 def test_resumed_run_validates_as_an_uninterrupted_one(tmp_path):
+    spec = ValidationSpec("Env-1", "rosbot", shaped=True, params=PARAMS, episodes=2, seed=1, max_actions=5)
+
     def validated_run(output_dir, episodes, resume=False):
         env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
-        validation_env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=5), seed=1)
-        targets = draw_targets(load_world("Env-1"), ROSBOT.radius, count=2, seed=1)
-        counters = train(env, DDPGAgent(44, PARAMS, seed=0), episodes, output_dir, seed=4, resume=resume,
-                         checkpoint_every=2, log=lambda _: None, validate_every=20,
-                         validate=policy_validator(validation_env, targets, PARAMS, max_actions=5, seed=1))
+        with PolicyValidator(spec) as validate:
+            counters = train(env, DDPGAgent(44, PARAMS, seed=0), episodes, output_dir, seed=4, resume=resume,
+                             checkpoint_every=2, log=lambda _: None, validate_every=20, validate=validate)
         env.close()
-        validation_env.close()
         return counters
 
     straight = validated_run(tmp_path / "straight", 6)

@@ -7,9 +7,9 @@ import json
 import math
 import time
 from collections import deque
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Deque, Dict, List, Optional
+from typing import Any, Callable, Deque, Dict, List, NamedTuple, Optional
 
 from .ddpg import DDPGAgent, save_atomically
 
@@ -26,7 +26,7 @@ def episode_seed(seed: int, episode: int) -> int:
 def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, resume: bool = False,
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
           log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None,
-          validate: Optional[Callable[[DDPGAgent], Dict[str, Any]]] = None,
+          validate: Optional[Callable[[Dict[str, Any]], Future]] = None,
           validate_every: int = 20000) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps; writes output_dir/episodes.csv,
@@ -34,12 +34,15 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     at the end), output_dir/actor.pt (the policy training delivers, see below) and, with `tensorboard`, event files
     in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters.
 
-    With `validate` (the policy's agent -> a summary with "success_ratio", e.g. of map-less episodes on targets
-    that are not the evaluation's), the policy is validated after the first episode past every `validate_every`
-    steps and at the end; actor.pt is the policy of the validation with the highest success (the later of equals),
-    counters["validated"] says which, and output_dir/validations.csv lists them all. Training success can fall
-    late, and the training window (the online actor, with noise) is a poor judge of the target actor. Without
-    `validate`, actor.pt is the policy at the end.
+    With `validate` (a snapshot of agent.policy_state_dict() -> a Future of a summary with "success_ratio", e.g.
+    of map-less episodes on targets that are not the evaluation's: rl_slam.eval.validation.PolicyValidator), the
+    policy is validated after the first episode past every `validate_every` steps and at the end; actor.pt is the
+    policy of the validation with the highest success (the later of equals), counters["validated"] says which, and
+    output_dir/validations.csv lists them all. Training success can fall late, and the training window (the online
+    actor, with noise) is a poor judge of the target actor. Training goes on while a validation runs; it waits for
+    it only before a checkpoint, the next validation and the end, so that checkpoints and results are those of a
+    run that validated in place. A validation that fails is logged and leaves actor.pt as it was. Without
+    `validate`, or where no validation succeeded, actor.pt is the policy at the end.
 
     The DDPG update of each step runs on a worker thread while the environment executes the step's action (the
     simulator, mapper and reward server of a ROS stack then work on the other core); the update samples the
@@ -47,7 +50,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
-    # the environment), waiting for an update still running when the environment was done, and validating.
+    # the environment), waiting for an update still running when the environment was done, and waiting for a
+    # validation (they run beside training).
     timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_wait": 0.0, "validation": 0.0}
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
     if resume and checkpoint.exists():
@@ -73,6 +77,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     window_start, window_steps = time.monotonic(), 0
     losses: Dict[str, float] = {"critic_loss": math.nan, "actor_loss": math.nan, "q_mean": math.nan}
     learner = ThreadPoolExecutor(max_workers=1, thread_name_prefix="ddpg_update")
+    pending: Optional[_PendingValidation] = None
+    # Steps of the last validation taken (a failed one too, so that the schedule goes on by steps).
+    last_validation = counters["validations"][-1]["env_steps"] if counters["validations"] else 0
     while counters["episodes"] < episodes and (max_env_steps is None or counters["env_steps"] < max_env_steps):
         episode = counters["episodes"]
         clock = time.perf_counter()
@@ -128,24 +135,30 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             _log_scalars(events, row, counters["env_steps"])
         last = counters["episodes"] == episodes or (max_env_steps is not None
                                                     and counters["env_steps"] >= max_env_steps)
-        if validate is not None and (last or counters["env_steps"] >= _next_validation(counters, validate_every)):
-            clock = time.perf_counter()
-            validation = _validate(validate, agent, counters, output_dir, log)
-            timing["validation"] += time.perf_counter() - clock
-            if events is not None:  # SB3's EvalCallback key
-                events.add_scalar("eval/success_rate", validation["success_ratio"], counters["env_steps"])
+        checkpoint_due = counters["episodes"] % checkpoint_every == 0 or last
+        if validate is not None and (last or counters["env_steps"] >= _next_multiple(last_validation,
+                                                                                     validate_every)):
+            if pending is not None:  # validations are recorded in the order they were taken
+                timing["validation"] += _record_validation(pending, counters, output_dir, log, events)
+            # The step's update has finished: the target actor is not changing under the copy.
+            policy = {name: value.detach().clone() for name, value in agent.policy_state_dict().items()}
+            pending = _PendingValidation(counters["env_steps"], counters["episodes"], policy, validate(policy))
+            last_validation = counters["env_steps"]
+        if pending is not None and (pending.result.done() or checkpoint_due):
+            timing["validation"] += _record_validation(pending, counters, output_dir, log, events)
+            pending = None
         if counters["episodes"] % log_every == 0 or last:
             log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
                 f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
                 f"{steps_per_s:.0f} steps/s | P {row['map_confidence']:.2f}")
             window_start, window_steps = now, 0
-        if counters["episodes"] % checkpoint_every == 0 or last:
+        if checkpoint_due:
             agent.save(checkpoint, counters)
     learner.shutdown()
     if events is not None:
         events.close()
     save_atomically(agent.policy_state_dict(), output_dir / "actor_last.pt")
-    if validate is None:
+    if counters.get("validated") is None:
         save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
     return counters
 
@@ -153,23 +166,35 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
 VALIDATION_COLUMNS = ["env_steps", "episode", "success_ratio", "collisions", "timeouts", "actions_mean"]
 
 
-def _next_validation(counters: Dict[str, Any], every: int) -> int:
-    """The first multiple of `every` steps past the last validation (by steps, so a resumed run keeps to it)."""
-    previous = counters["validations"][-1]["env_steps"] if counters["validations"] else 0
-    return (previous // every + 1) * every
+class _PendingValidation(NamedTuple):
+    env_steps: int
+    episode: int
+    policy: Dict[str, Any]
+    result: Future
 
 
-def _validate(validate: Callable[[DDPGAgent], Dict[str, Any]], agent: DDPGAgent, counters: Dict[str, Any],
-              output_dir: Path, log: Callable[[str], None]) -> Dict[str, Any]:
-    """Validates the current policy, records it in counters and validations.csv, and makes it actor.pt if no
-    earlier validation was more successful; returns its entry."""
-    result = validate(agent)
-    entry = {"env_steps": counters["env_steps"], "episode": counters["episodes"],
+def _next_multiple(steps: int, every: int) -> int:
+    """The first multiple of `every` past `steps`: validations go by steps, so a resumed run keeps to them."""
+    return (steps // every + 1) * every
+
+
+def _record_validation(pending: _PendingValidation, counters: Dict[str, Any], output_dir: Path,
+                       log: Callable[[str], None], events: Any) -> float:
+    """Waits for a validation, records it in counters, validations.csv and TensorBoard, and makes its policy
+    actor.pt if no earlier validation was more successful; returns the seconds waited."""
+    clock = time.perf_counter()
+    try:
+        result = pending.result.result()
+    except Exception as exc:  # a worker that died or a policy that broke the simulator: training goes on
+        log(f"validation at {pending.env_steps} steps failed ({type(exc).__name__}: {exc}); actor.pt is unchanged")
+        return time.perf_counter() - clock
+    waited = time.perf_counter() - clock
+    entry = {"env_steps": pending.env_steps, "episode": pending.episode,
              **{k: result.get(k) for k in VALIDATION_COLUMNS[2:]}}
     counters["validations"].append(entry)
     best = counters.get("validated")
     if best is None or entry["success_ratio"] >= best["success_ratio"]:
-        save_atomically(agent.policy_state_dict(), output_dir / "actor.pt")
+        save_atomically(pending.policy, output_dir / "actor.pt")
         counters["validated"] = entry
         verdict = "now actor.pt"
     else:
@@ -178,9 +203,11 @@ def _validate(validate: Callable[[DDPGAgent], Dict[str, Any]], agent: DDPGAgent,
         writer = csv.DictWriter(stream, VALIDATION_COLUMNS)
         writer.writeheader()
         writer.writerows(counters["validations"])
+    if events is not None:  # SB3's EvalCallback key
+        events.add_scalar("eval/success_rate", entry["success_ratio"], entry["env_steps"])
     log(f"validation at {entry['env_steps']} steps (episode {entry['episode']}): success "
         f"{entry['success_ratio']:.0%}; {verdict}")
-    return entry
+    return waited
 
 
 def _timed_updates(agent: DDPGAgent, count: int):

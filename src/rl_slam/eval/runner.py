@@ -17,7 +17,7 @@ import hashlib
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -77,26 +77,18 @@ def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None
                          f"({type(exc).__name__}{': ' + reason if reason else ''})") from None
 
 
-def policy_agent(params: Any, policy_state: Dict[str, Any]) -> Any:
-    """A DDPGAgent whose actor holds `policy_state` (DDPGAgent.policy_state_dict() of a trained agent)."""
+def policy_agent(params: Any, policy_state: Optional[Dict[str, Any]]) -> Any:
+    """A DDPGAgent whose actor holds `policy_state` (DDPGAgent.policy_state_dict() of a trained agent; None: the
+    initial weights, for a caller that loads policies into it)."""
     from rl_slam.agent.ddpg import DDPGAgent
     from rl_slam.env.nav_env import observation_scale
     from rl_slam.sim.lidar import AGENT_LIDAR
 
     agent = DDPGAgent(44, params, observation_scale=observation_scale(
         AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
-    agent.actor.load_state_dict(policy_state)
+    if policy_state is not None:
+        agent.actor.load_state_dict(policy_state)
     return agent
-
-
-def policy_validator(env: Any, targets: TargetList, params: Any, max_actions: int = 300,
-                     seed: int = 0) -> Callable[[Any], Dict[str, Any]]:
-    """For training's `validate`: a training agent -> summarise() of its policy (policy_state_dict(), acting
-    without noise) driven over `targets` in `env` as run_episodes does."""
-    def validate(agent: Any) -> Dict[str, Any]:
-        policy = ActorPolicy(policy_agent(params, agent.policy_state_dict()))
-        return summarise(run_episodes(env, policy, targets, max_actions, seed))
-    return validate
 
 
 class BaselinePolicy:

@@ -19,8 +19,9 @@ from rl_slam.agent.params import load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
-from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor, policy_validator
-from rl_slam.eval.targets import draw_targets, targets_for
+from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
+from rl_slam.eval.targets import targets_for
+from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
@@ -112,11 +113,8 @@ def main() -> None:
             rospy.logfatal("ddpg_agent: ~validation_seed %d is the seed of the evaluation's targets: choose another",
                            p.validation_seed)
             raise SystemExit(1)
-        validation_env = NavEnv(world, robot, RewardParams(shaped=shaped),
-                                EpisodeParams(max_steps=p.eval_max_steps), seed=p.validation_seed)
-        validate = policy_validator(validation_env, draw_targets(world, robot.radius, p.validation_episodes,
-                                                                 p.validation_seed),
-                                    ddpg, p.eval_max_steps, p.validation_seed)
+        validate = PolicyValidator(ValidationSpec(world_name, robot_name, shaped, ddpg, p.validation_episodes,
+                                                  p.validation_seed, p.eval_max_steps))
     try:
         env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
@@ -127,6 +125,9 @@ def main() -> None:
         # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
+    finally:
+        if validate is not None:
+            validate.close()
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 

@@ -1,4 +1,5 @@
 import csv
+import threading
 from concurrent.futures import Future
 
 import torch
@@ -138,6 +139,18 @@ def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process()
     in_process = summarise(run_episodes(env, ActorPolicy(policy_agent(PARAMS, policy)), targets, 40, seed=1))
     env.close()
     assert in_worker == in_process
+
+
+def test_a_validation_worker_that_cannot_start_fails_its_validations_and_closes():
+    params = DDPGParams()  # the paper's 3 x 512 actor: 2 MB, more than a pipe holds
+    validate = PolicyValidator(ValidationSpec("no_such_world", "rosbot", shaped=True, params=params))
+    policy = DDPGAgent(44, params).policy_state_dict()
+    assert validate(policy).exception(timeout=120) is not None
+    assert validate(policy).exception(timeout=120) is not None
+    closing = threading.Thread(target=validate.close, daemon=True)  # it hung when the policy went by the pipe
+    closing.start()
+    closing.join(timeout=60)
+    assert not closing.is_alive()
 
 
 def test_resumed_run_validates_as_an_uninterrupted_one(tmp_path):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
 with resume:=true continues the first, and with repeatable:=true another run of the same seed repeats the first,
-rewards included."""
+rewards included; a corrupt checkpoint ends the launch with a clear error."""
 
 import csv
 import json
@@ -23,7 +23,7 @@ def free_port():
         return s.getsockname()[1]
 
 
-def train(output_dir, episodes, resume, repeatable=False):
+def train(output_dir, episodes, resume, repeatable=False, timeout=180):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
                ROS_HOME=tempfile.mkdtemp(prefix="train_launch_test_"))
@@ -31,7 +31,7 @@ def train(output_dir, episodes, resume, repeatable=False):
                f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
                "eval_episodes:=3", "validation_episodes:=2", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
     return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                          timeout=180)
+                          timeout=timeout)
 
 
 def rows(output_dir):
@@ -40,6 +40,13 @@ def rows(output_dir):
 
 
 class TrainLaunchTest(unittest.TestCase):
+    def test_a_corrupt_checkpoint_ends_the_launch_with_a_clear_error(self):
+        output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        (output_dir / "checkpoint.pt").write_bytes(b"not a checkpoint")
+        run = train(output_dir, 3, resume=True, timeout=90)
+        self.assertIn("checkpoint.pt: not a readable checkpoint", run.stdout, run.stdout[-3000:])
+        self.assertEqual((output_dir / "checkpoint.pt").read_bytes(), b"not a checkpoint")  # nothing lost
+
     def test_train_then_resume(self):
         output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
         first = train(output_dir, 3, resume=False, repeatable=True)

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import shutil
+import tempfile
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Dict, Optional, Tuple
 
 VALIDATION_NICENESS = 10
@@ -39,19 +42,28 @@ class PolicyValidator:
         # spawn, not fork: the parent has threads (rospy's, torch's) that a forked child would inherit mid-lock.
         self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_start_worker, initargs=(spec,))
+        self._directory = Path(tempfile.mkdtemp(prefix="rl_slam_validation_"))
+        self._submitted = 0
 
     def __call__(self, policy: Dict[str, Any]) -> Future:
         """Never raises: a worker that cannot run (it died, or failed to start) gives a Future of the error."""
+        import torch
+
+        # The policy goes by file: 2 MB in the executor's pipe would block its feeder thread forever once the
+        # worker is dead, and shutting the executor down would hang on that thread.
+        path = self._directory / f"policy_{self._submitted}.pt"
+        self._submitted += 1
         try:
-            # numpy arrays pickle as plain bytes; tensors would go through torch's shared-memory file descriptors.
-            return self._executor.submit(_validate, {name: value.numpy() for name, value in policy.items()})
-        except RuntimeError as exc:  # BrokenProcessPool, or an executor already shut down
+            torch.save(policy, path)
+            return self._executor.submit(_validate, str(path))
+        except (OSError, RuntimeError) as exc:  # BrokenProcessPool, a closed validator, a full disk
             failed: Future = Future()
             failed.set_exception(exc)
             return failed
 
     def close(self) -> None:
         self._executor.shutdown(wait=True)
+        shutil.rmtree(self._directory, ignore_errors=True)
 
     def __enter__(self) -> "PolicyValidator":
         return self
@@ -86,12 +98,13 @@ def _start_worker(spec: ValidationSpec) -> None:
     _worker = (env, targets, agent, spec)
 
 
-def _validate(policy: Dict[str, Any]) -> Dict[str, Any]:
+def _validate(policy_path: str) -> Dict[str, Any]:
     import torch
 
     from .metrics import summarise
     from .runner import ActorPolicy, run_episodes
 
     env, targets, agent, spec = _worker
-    agent.actor.load_state_dict({name: torch.from_numpy(value) for name, value in policy.items()})
+    agent.actor.load_state_dict(torch.load(policy_path, map_location="cpu", weights_only=True))
+    os.remove(policy_path)
     return summarise(run_episodes(env, ActorPolicy(agent), targets, spec.max_actions, spec.seed))

@@ -2,7 +2,7 @@
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=170000]
                                     [seed:=0] [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
                                     [repeatable:=true]
-     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.7e5 steps, within the hour on 2 cores;
+     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.7e5 steps, about an hour on 2 cores;
      the paper's agent exactly: config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 (README "Training").
      Ends when training and the final evaluation are done; results in output_dir (actor.pt: the policy of the
      best validation). -->

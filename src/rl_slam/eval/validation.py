@@ -11,6 +11,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, Optional, Tuple
 
+import torch
+
+from rl_slam.agent.ddpg import configure_torch
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.reward.params import RewardParams
+from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.robot import get_robot
+from rl_slam.sim.world import load_world
+
+from .metrics import summarise
+from .runner import ActorPolicy, policy_agent, run_episodes
+from .targets import draw_targets
+
 VALIDATION_NICENESS = 10
 """The worker yields the CPU to training: the learner sets training's pace."""
 
@@ -47,8 +60,6 @@ class PolicyValidator:
 
     def __call__(self, policy: Dict[str, Any]) -> Future:
         """Never raises: a worker that cannot run (it died, or failed to start) gives a Future of the error."""
-        import torch
-
         # The policy goes by file: 2 MB in the executor's pipe would block its feeder thread forever once the
         # worker is dead, and shutting the executor down would hang on that thread.
         path = self._directory / f"policy_{self._submitted}.pt"
@@ -79,16 +90,6 @@ _worker: Optional[Tuple[Any, Any, Any, ValidationSpec]] = None
 def _start_worker(spec: ValidationSpec) -> None:
     global _worker
     os.nice(VALIDATION_NICENESS)
-    from rl_slam.agent.ddpg import configure_torch
-    from rl_slam.env.nav_env import NavEnv
-    from rl_slam.reward.params import RewardParams
-    from rl_slam.sim.navigation import EpisodeParams
-    from rl_slam.sim.robot import get_robot
-    from rl_slam.sim.world import load_world
-
-    from .runner import policy_agent
-    from .targets import draw_targets
-
     configure_torch()  # the training process's numerics: the same policy acts the same in both
     world, robot = load_world(spec.world), get_robot(spec.robot)
     env = NavEnv(world, robot, RewardParams(shaped=spec.shaped), EpisodeParams(max_steps=spec.max_actions),
@@ -99,11 +100,6 @@ def _start_worker(spec: ValidationSpec) -> None:
 
 
 def _validate(policy_path: str) -> Dict[str, Any]:
-    import torch
-
-    from .metrics import summarise
-    from .runner import ActorPolicy, run_episodes
-
     env, targets, agent, spec = _worker
     agent.actor.load_state_dict(torch.load(policy_path, map_location="cpu", weights_only=True))
     os.remove(policy_path)

@@ -10,6 +10,7 @@ critic_lr: 0.001
 critic_weight_decay: 0.01  # L2 regularisation of the critic
 gamma: 0.99
 tau: 0.001
+policy_average_tau: 0.0    # 0: training delivers the target actor (> 0: a moving average of the actor at this rate)
 init_final_layer: 0.003    # output layers uniform in [-3e-3, 3e-3]
 ou_theta: 0.15
 ou_sigma: 0.2

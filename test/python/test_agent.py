@@ -203,6 +203,35 @@ def test_the_delivered_policy_is_the_target_actor_from_a_checkpoint_or_an_export
         load_actor(tmp_path / "junk.pt")
 
 
+def test_a_policy_average_moves_at_its_own_rate_and_is_what_training_delivers(tmp_path):
+    params = dataclasses.replace(SMALL, policy_average_tau=0.01, policy_delay=2, twin_critics=True)
+    agent = DDPGAgent(44, params, seed=0)
+    fill(agent)
+    average_before = [p.clone() for p in agent.actor_average.parameters()]
+    agent.update()  # critics only: the average waits for the actor
+    assert all(torch.equal(a, b) for a, b in zip(average_before, agent.actor_average.parameters()))
+    agent.update()
+    for before, actor, average in zip(average_before, agent.actor.parameters(), agent.actor_average.parameters()):
+        torch.testing.assert_close(average, before + 0.01 * (actor.detach() - before))
+    for _ in range(20):
+        agent.update()
+    delivered = agent.policy_state_dict()
+    assert all(torch.equal(delivered[k], v) for k, v in agent.actor_average.state_dict().items())
+    assert not all(torch.equal(delivered[k], v) for k, v in agent.actor_target.state_dict().items())
+    agent.save(tmp_path / "checkpoint.pt")
+    restored = DDPGAgent(44, params, seed=1)
+    restored.load(tmp_path / "checkpoint.pt")
+    assert all(torch.equal(delivered[k], v) for k, v in restored.policy_state_dict().items())
+    from_checkpoint = load_actor(tmp_path / "checkpoint.pt").actor.state_dict()
+    assert all(torch.equal(delivered[k], v) for k, v in from_checkpoint.items())
+    without = dataclasses.replace(params, policy_average_tau=0.0)
+    DDPGAgent(44, without).save(tmp_path / "without.pt")
+    with pytest.raises(CheckpointError, match="without a policy average"):
+        DDPGAgent(44, params).load(tmp_path / "without.pt")
+    with pytest.raises(ValueError, match="policy_average_tau"):
+        dataclasses.replace(params, policy_average_tau=-0.1)
+
+
 def test_td3_options_delay_the_actor_and_checkpoint_the_twin_critic(tmp_path):
     params = dataclasses.replace(SMALL, twin_critics=True, target_noise=0.2, policy_delay=2)
     agent = DDPGAgent(44, params, seed=0)

@@ -25,6 +25,8 @@ _ACTION_HIGH = torch.tensor([1.0, 1.0])
 _TWIN_PARTS = ("twin_critic", "twin_critic_target", "twin_critic_optimizer")
 _STRUCTURE = ("hidden_units", "hidden_layers", "twin_critics")
 """Parameters that shape the networks a checkpoint holds."""
+AVERAGE_ACTOR = "actor_average"
+"""Checkpoint key of the moving average that policy_average_tau > 0 delivers."""
 
 
 class CheckpointError(RuntimeError):
@@ -68,6 +70,8 @@ class DDPGAgent:
             self.twin_critic_target = copy.deepcopy(self.twin_critic).requires_grad_(False)
             self.twin_critic_optimizer = _adam(self.twin_critic.parameters(), params.critic_lr,
                                                params.critic_weight_decay)
+        self.actor_average = (copy.deepcopy(self.actor).requires_grad_(False) if params.policy_average_tau > 0
+                              else None)
         self._pair_parameters()
         self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
         self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
@@ -85,10 +89,11 @@ class DDPGAgent:
         return np.clip(action, [0.0, -1.0], [1.0, 1.0]).astype(np.float32)
 
     def policy_state_dict(self) -> Dict[str, torch.Tensor]:
-        """The weights of the policy training delivers (actor.pt): the target actor, a Polyak average of the online
-        actor over about 1/tau of its updates. It was the better of the two in 11 of 15 paired evaluations of
-        finished runs (README "Training"); the online actor, with noise, only explores."""
-        return self.actor_target.state_dict()
+        """The weights of the policy training delivers (actor.pt): a moving average of the online actor, over about
+        1/policy_average_tau of its updates, or (policy_average_tau 0) the target actor, over about 1/tau. The
+        target actor was the better of it and the online actor in 11 of 15 paired evaluations of finished runs
+        (README "Training"); the online actor, with noise, only explores."""
+        return (self.actor_target if self.actor_average is None else self.actor_average).state_dict()
 
     def random_action(self) -> np.ndarray:
         """Uniform over the normalised action space: the warm-up policy before learning starts."""
@@ -141,6 +146,9 @@ class DDPGAgent:
 
         with torch.no_grad():
             torch._foreach_lerp_(self._target_parameters, self._online_parameters, self.params.tau)
+            if self.actor_average is not None:
+                torch._foreach_lerp_(self._average_parameters, self._actor_parameters,
+                                     self.params.policy_average_tau)
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
 
     def _pair_parameters(self) -> None:
@@ -151,6 +159,8 @@ class DDPGAgent:
             pairs.append((self.twin_critic, self.twin_critic_target))
         self._online_parameters = [p for online, _ in pairs for p in online.parameters()]
         self._target_parameters = [p for _, target in pairs for p in target.parameters()]
+        self._actor_parameters = list(self.actor.parameters())
+        self._average_parameters = [] if self.actor_average is None else list(self.actor_average.parameters())
 
     def _target_q(self, batch: Dict[str, np.ndarray]) -> torch.Tensor:
         """r + gamma^k * Q'(s', pi'(s')) for non-terminal s', k steps after s (1, or up to n_step); with twin
@@ -189,6 +199,7 @@ class DDPGAgent:
             "actor_optimizer": self.actor_optimizer.state_dict(),
             "critic_optimizer": self.critic_optimizer.state_dict(),
             **({name: getattr(self, name).state_dict() for name in _TWIN_PARTS} if self.params.twin_critics else {}),
+            **({AVERAGE_ACTOR: self.actor_average.state_dict()} if self.actor_average is not None else {}),
             "buffer": {k: torch.from_numpy(np.asarray(v)) for k, v in self.buffer.state_dict().items()},
             "noise": torch.from_numpy(self.noise.state),
             "rng": self.rng.bit_generator.state,  # plain dict of str and int: allowed by weights_only
@@ -212,9 +223,13 @@ class DDPGAgent:
             if state["params"].get(name) != getattr(self.params, name):
                 raise CheckpointError(f"{path}: checkpoint of an agent with {name} = {state['params'].get(name)} "
                                       f"does not fit this one ({name} = {getattr(self.params, name)})")
+        if self.actor_average is not None and AVERAGE_ACTOR not in state:
+            raise CheckpointError(f"{path}: checkpoint without a policy average does not fit an agent with "
+                                  f"policy_average_tau = {self.params.policy_average_tau}")
         try:
             names = ("actor", "critic", "actor_target", "critic_target", "actor_optimizer", "critic_optimizer")
-            for name in names + (_TWIN_PARTS if self.params.twin_critics else ()):
+            for name in (names + (_TWIN_PARTS if self.params.twin_critics else ())
+                         + ((AVERAGE_ACTOR,) if self.actor_average is not None else ())):
                 getattr(self, name).load_state_dict(state[name])
             self.buffer.load_state_dict({k: v.numpy() for k, v in state["buffer"].items()})
             self.noise.state = state["noise"].numpy().copy()
@@ -225,6 +240,11 @@ class DDPGAgent:
             raise CheckpointError(f"{path}: incompatible checkpoint: {exc}") from None
         self.updates = int(state["updates"])
         return dict(state["counters"])
+
+
+def checkpoint_policy(state: Dict[str, Any]) -> Dict[str, Any]:
+    """The policy a checkpoint's agent delivers (its policy_state_dict()), from load_checkpoint()'s dict."""
+    return state[AVERAGE_ACTOR] if AVERAGE_ACTOR in state else state["actor_target"]
 
 
 def save_atomically(obj: Any, path: Path) -> None:

@@ -27,6 +27,9 @@ class DDPGParams:
     gamma: float = 0.99
     tau: float = 0.001
     """Polyak factor of the target networks: target <- tau * online + (1 - tau) * target, every update."""
+    policy_average_tau: float = 0.0
+    """> 0: training delivers (policy_state_dict, actor.pt) a slower moving average of the online actor, average <-
+    this * actor + (1 - this) * average at every actor update, instead of the target actor (0)."""
     init_final_layer: float = 3e-3
     """Output layers start uniform in [-this, this]; hidden layers in [-1/sqrt(fan_in), 1/sqrt(fan_in)]."""
     ou_theta: float = 0.15
@@ -61,6 +64,8 @@ class DDPGParams:
                 raise ValueError(f"{name} must be a positive number, got {value}")
         if not 0 < self.tau <= 1 or not 0 < self.gamma <= 1:
             raise ValueError("tau and gamma must lie in (0, 1]")
+        if not 0 <= self.policy_average_tau <= 1:
+            raise ValueError(f"policy_average_tau must lie in [0, 1], got {self.policy_average_tau}")
         for name in ("saturation_penalty", "saturation_band", "target_noise", "target_noise_clip"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")

@@ -62,12 +62,13 @@ def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None
     not write."""
     import torch  # only policies need it: the baseline runs without
 
+    from rl_slam.agent.ddpg import checkpoint_policy
     from rl_slam.agent.params import load_params
 
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
         if isinstance(state, dict) and "actor_target" in state and "params" in state:  # a checkpoint
-            params, state = load_params(None, **state["params"]), state["actor_target"]
+            params, state = load_params(None, **state["params"]), checkpoint_policy(state)
         else:
             params = load_params(config)
         return policy_agent(params, state)

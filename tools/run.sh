@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what is missing (tools/setup.sh), then runs the main job: `roslaunch rl_slam train.launch` with its
-# defaults (Env-1, shaped reward, seed 0, the agent variant that learns here for 200,000 environment steps; README
+# defaults (Env-1, shaped reward, seed 0, the agent variant that learns here for 150,000 environment steps; README
 # "Training"), then the map-less evaluation. Extra arguments go to roslaunch, e.g.
 # `bash tools/run.sh reward:=standard seed:=1`.
 set -euo pipefail

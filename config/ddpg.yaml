@@ -17,6 +17,7 @@ ou_sigma: 0.2
 # Not in the paper; off here (see README "Training" for what they change, measured):
 saturation_penalty: 0.0    # actor-loss penalty on head pre-activations beyond +-saturation_band
 saturation_band: 2.5
+turn_smoothness: 0.0       # actor-loss penalty on the change of the turn rate from the last executed one
 twin_critics: false        # TD3 (Fujimoto et al. 2018): clipped double Q,
 target_noise: 0.0          #   target policy smoothing (std, clipped to +-target_noise_clip),
 target_noise_clip: 0.5

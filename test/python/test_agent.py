@@ -261,6 +261,19 @@ def test_saturation_penalty_pulls_saturated_heads_back():
     assert preactivation_after_updates(1.0) < preactivation_after_updates(0.0) - 0.5
 
 
+def test_turn_smoothness_pulls_the_turn_rate_towards_the_last_one():
+    def distance_to_last_turn_after_updates(weight):
+        agent = DDPGAgent(44, dataclasses.replace(SMALL, turn_smoothness=weight, actor_lr=1e-3), seed=0)
+        fill(agent)
+        agent.buffer.states[:, -1] = 0.8 * SMALL.max_angular_speed  # every state last turned at w = 0.8 rad/s
+        for _ in range(50):
+            agent.update()
+        turn = agent.actor(torch.as_tensor(agent.buffer.states[:200]))[:, 1]
+        return (turn - 0.8).abs().mean().item()
+
+    assert distance_to_last_turn_after_updates(5.0) < 0.1 < distance_to_last_turn_after_updates(0.0)
+
+
 def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
     agent = DDPGAgent(44, SMALL, seed=0)
     (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")

@@ -132,12 +132,16 @@ class DDPGAgent:
         for p in self.critic.parameters():
             p.requires_grad_(False)
         raw = self.actor.preactivation(states)
-        actor_loss = -self.critic(states, self.actor.squash(raw)).mean()
+        policy_actions = self.actor.squash(raw)
+        actor_loss = -self.critic(states, policy_actions).mean()
         if self.params.saturation_penalty > 0:
             # Keeps the heads out of the flat ends of sigmoid and tanh, where the critic's gradient no longer moves
             # them (before the critic has learned, its first gradients push every state into one saturated corner).
             excess = torch.relu(raw.abs() - self.params.saturation_band)
             actor_loss = actor_loss + self.params.saturation_penalty * (excess ** 2).mean()
+        if self.params.turn_smoothness > 0:
+            last_turn = states[:, -1] / self.params.max_angular_speed  # the state ends with the last (v, w)
+            actor_loss = actor_loss + self.params.turn_smoothness * ((policy_actions[:, 1] - last_turn) ** 2).mean()
         self.actor_optimizer.zero_grad(set_to_none=True)
         actor_loss.backward()
         self.actor_optimizer.step()

@@ -40,6 +40,10 @@ class DDPGParams:
     loss, which saturates here; see config/ddpg.yaml)."""
     saturation_band: float = 2.5
     """|pre-activation| allowed without penalty: sigmoid 0.076-0.924 and tanh +-0.987 of the range."""
+    turn_smoothness: float = 0.0
+    """Weight of an actor-loss penalty on the squared change of the normalised turn rate from the last executed one,
+    which the state's last entry holds (w rad/s; 0: the paper's actor loss). Against a policy that jitters between
+    left and right: the odometry then drifts with every radian turned, and near a side goal it can dither in place."""
     twin_critics: bool = False
     """TD3's clipped double Q: two critics, targets from the smaller (False: the paper's single critic)."""
     target_noise: float = 0.0
@@ -66,7 +70,7 @@ class DDPGParams:
             raise ValueError("tau and gamma must lie in (0, 1]")
         if not 0 <= self.policy_average_tau <= 1:
             raise ValueError(f"policy_average_tau must lie in [0, 1], got {self.policy_average_tau}")
-        for name in ("saturation_penalty", "saturation_band", "target_noise", "target_noise_clip"):
+        for name in ("saturation_penalty", "saturation_band", "turn_smoothness", "target_noise", "target_noise_clip"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")
         for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay", "n_step"):

@@ -3,19 +3,26 @@
 import csv
 import json
 import math
+import subprocess
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 import yaml
 
+from rl_slam.agent.ddpg import configure_torch
+from rl_slam.agent.params import DDPGParams
 from rl_slam.baseline.planner import BaselinePlanner, GlobalPlanner, PlannerParams, PlanningError
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
-from rl_slam.eval.runner import ActorPolicy, BaselinePolicy, evaluate_to_dir, run_episodes
+from rl_slam.eval.runner import ActorPolicy, BaselinePolicy, evaluate_to_dir, policy_agent, run_episodes
 from rl_slam.eval.targets import (TARGETS_DIR, TargetError, TargetList, TargetPair, draw_targets, load_targets,
                                   save_targets, target_sequence, targets_for)
 from rl_slam.sim.episodes import FreeSpaceGrid
+from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
 
@@ -246,3 +253,24 @@ def test_actor_policy_runs_without_exploration_and_records_collisions_and_timeou
     assert collided.path_length_m == pytest.approx(0.5 - ROSBOT.length / 2, abs=0.03)
     assert timed_out.outcome == "timed_out" and timed_out.actions == 7 and timed_out.path_length_m == 0.0
     assert not any(driving.explore_flags + standing.explore_flags)
+
+
+def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does(tmp_path):
+    configure_torch()  # as the CLI: the same matrix products
+    params = DDPGParams(hidden_units=32)
+    (tmp_path / "ddpg.yaml").write_text("hidden_units: 32\n")
+    agent = policy_agent(params, None)
+    torch.save(agent.policy_state_dict(), tmp_path / "actor.pt")
+    script = Path(__file__).resolve().parents[2] / "scripts" / "evaluate"
+    result = subprocess.run([sys.executable, str(script), "--policy", str(tmp_path / "actor.pt"), "--config",
+                             str(tmp_path / "ddpg.yaml"), "--world", "Env-1", "--episodes", "3",
+                             "--perfect-odometry", "--out", str(tmp_path / "cli")], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert json.loads((tmp_path / "cli" / "summary.json").read_text())["odometry"] == "perfect"
+    world = load_world("Env-1")
+    env = NavEnv(world, odometry_noise=OdometryNoise(0.0, 0.0, 0.0))
+    try:
+        evaluate_to_dir(env, ActorPolicy(agent), targets_for(world, ROSBOT).first(3), tmp_path / "core")
+    finally:
+        env.close()
+    assert (tmp_path / "cli" / "episodes.csv").read_text() == (tmp_path / "core" / "episodes.csv").read_text()

@@ -7,6 +7,7 @@ from rl_slam.env.map_source import GroundTruthMap
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.navigation import EpisodeParams, Outcome
+from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.world import load_world, parse_world
 
 
@@ -80,3 +81,20 @@ def test_nav_env_passes_gymnasiums_env_checker():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checker reports most problems as warnings
         check_env(NavEnv(load_world("Env-1"), seed=0), skip_render_check=True)
+
+
+def test_perfect_odometry_gives_the_goal_from_the_true_pose():
+    def goal_error_after_driving(noise):
+        environment = NavEnv(load_world("Env-1"), odometry_noise=noise, seed=0)
+        try:
+            environment.reset(seed=3)
+            for _ in range(30):
+                obs = environment.step(np.array([0.5, 0.3], np.float32))[0]
+            x, y, _ = environment.simulator.pose
+            goal = environment.nav.episode.goal
+            return abs(obs[40] - math.hypot(goal[0] - x, goal[1] - y))
+        finally:
+            environment.close()
+
+    assert goal_error_after_driving(OdometryNoise(0.0, 0.0, 0.0)) < 1e-5
+    assert goal_error_after_driving(OdometryNoise()) > 1e-3

@@ -1,7 +1,8 @@
 # The paper's agent with the changes that made it learn at all here (README "Training": measured on Env-1):
 # no critic weight decay, tau 0.005, a saturation penalty on the actor's heads, and TD3's clipped double Q,
-# target policy smoothing and delayed actor updates (Fujimoto et al. 2018); 3-step returns; and, delivered as the
-# policy, a slow moving average of the actor. Everything else as config/ddpg.yaml.
+# target policy smoothing and delayed actor updates (Fujimoto et al. 2018); 3-step returns; a penalty on changes
+# of the turn rate; and, delivered as the policy, a slow moving average of the actor. Everything else as
+# config/ddpg.yaml.
 #   roslaunch rl_slam train.launch config:=$(rospack find rl_slam)/config/ddpg_td3.yaml
 hidden_units: 512
 hidden_layers: 3
@@ -18,6 +19,7 @@ ou_theta: 0.15
 ou_sigma: 0.2
 saturation_penalty: 1.0
 saturation_band: 2.5
+turn_smoothness: 0.5       # paper: none (turn-rate changes per step 3x smaller, success level: README "Training")
 twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5

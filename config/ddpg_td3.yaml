@@ -19,7 +19,7 @@ ou_theta: 0.15
 ou_sigma: 0.2
 saturation_penalty: 1.0
 saturation_band: 2.5
-turn_smoothness: 0.5       # paper: none (turn-rate changes per step 3x smaller, success level: README "Training")
+turn_smoothness: 0.5       # paper: none (turn-rate changes per step about halved, success level: README "Training")
 twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5

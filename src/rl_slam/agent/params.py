@@ -42,8 +42,9 @@ class DDPGParams:
     """|pre-activation| allowed without penalty: sigmoid 0.076-0.924 and tanh +-0.987 of the range."""
     turn_smoothness: float = 0.0
     """Weight of an actor-loss penalty on the squared change of the normalised turn rate from the last executed one,
-    which the state's last entry holds (w rad/s; 0: the paper's actor loss). Against a policy that jitters between
-    left and right: the odometry then drifts with every radian turned, and near a side goal it can dither in place."""
+    which the state's last entry holds (w rad/s; 0: the paper's actor loss). Against a turn rate that jitters from one
+    step to the next (by 0.33-0.43 rad/s per 0.1 s step on average in trained policies without it), which a real base
+    follows poorly; near a goal to its side such a policy can also dither in place."""
     twin_critics: bool = False
     """TD3's clipped double Q: two critics, targets from the smaller (False: the paper's single critic)."""
     target_noise: float = 0.0

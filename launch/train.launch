@@ -1,9 +1,11 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=150000]
+                                    [max_train_minutes:=55]
                                     [seed:=0] [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
                                     [repeatable:=true]
-     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.5e5 steps, within the hour on 2 cores;
-     the paper's agent exactly: config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 (README "Training").
+     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.5e5 steps or 55 minutes of training,
+     whichever comes first, within the hour on 2 cores; the paper's agent exactly:
+     config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 max_train_minutes:=0 (README "Training").
      Ends when training and the final evaluation are done; results in output_dir (actor.pt: the policy of the
      best validation). -->
 <launch>
@@ -13,6 +15,8 @@
   <arg name="seed" default="0" doc="one seed for simulator, mapper and agent"/>
   <arg name="episodes" default="2000" doc="training episodes (the paper's 2000)"/>
   <arg name="max_env_steps" default="150000" doc="also stop after the episode that passes this many steps (0: none)"/>
+  <arg name="max_train_minutes" default="55"
+       doc="also stop after the episode that passes this many minutes of training (0: none; ignored with repeatable:=true)"/>
   <arg name="output_dir" default="$(env HOME)/.ros/rl_slam/train_$(arg reward)_seed$(arg seed)"/>
   <arg name="resume" default="false" doc="continue a killed run from output_dir/checkpoint.pt"/>
   <arg name="config" default="$(find rl_slam)/config/ddpg_td3.yaml"
@@ -25,7 +29,7 @@
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
   <arg name="agent" default="true" doc="false: the stack without ddpg_agent_node, for another agent on RosNavEnv"/>
   <arg name="repeatable" default="false"
-       doc="true: each reward waits for the mapper's result of its step, so the same seed gives the same run (slower)"/>
+       doc="true: each reward waits for the mapper's result of its step, and no time budget, so the same seed gives the same run (slower)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -52,6 +56,7 @@
   <node if="$(arg agent)" pkg="rl_slam" type="ddpg_agent_node" name="ddpg_agent" output="screen" required="true">
     <param name="episodes" value="$(arg episodes)"/>
     <param name="max_env_steps" value="$(arg max_env_steps)"/>
+    <param name="max_train_minutes" value="$(eval 0 if repeatable else max_train_minutes)"/>
     <param name="output_dir" type="str" value="$(arg output_dir)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="resume" value="$(arg resume)"/>

@@ -20,11 +20,11 @@ configure_torch()
 PARAMS = DDPGParams(hidden_units=16, replay_size=500, batch_size=8, learning_starts=8)
 
 
-def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False):
+def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False, **limits):
     env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
     agent = DDPGAgent(44, PARAMS, seed=agent_seed)
     counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None,
-                     tensorboard=tensorboard)
+                     tensorboard=tensorboard, **limits)
     env.close()
     with (output_dir / "episodes.csv").open() as stream:
         rows = list(csv.DictReader(stream))
@@ -57,6 +57,14 @@ def test_resumed_run_equals_an_uninterrupted_one(tmp_path):
 def test_same_seed_same_run(tmp_path):
     assert strip_timing(run(tmp_path / "a", 3)[1]) == strip_timing(run(tmp_path / "b", 3)[1])
     assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])
+
+
+def test_training_stops_at_the_first_budget_spent(tmp_path):
+    assert run(tmp_path / "episodes", 3)[0]["stopped_by"] == "episodes"
+    counters, rows = run(tmp_path / "steps", 10, max_env_steps=20)
+    assert counters["stopped_by"] == "env_steps" and int(rows[-2]["env_steps"]) < 20 <= counters["env_steps"]
+    counters, rows = run(tmp_path / "time", 10, max_wall_time_s=1e-6)  # spent by the end of the first episode
+    assert counters["stopped_by"] == "wall_time" and len(rows) == 1 and (tmp_path / "time" / "actor.pt").exists()
 
 
 def test_without_validation_actor_pt_is_the_last_policy(tmp_path):

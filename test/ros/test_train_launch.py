@@ -68,6 +68,7 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(summary["eval"]["policy"], summary["eval_last"]["policy"])
         self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)
+        self.assertEqual(summary["stopped_by"], "episodes")  # before the default step and time budgets
         self.assertEqual(summary["reward"], "slam")
         self.assertEqual(summary["ddpg"]["n_step"], 3)  # the launch's default agent is config/ddpg_td3.yaml's
         first_rows = rows(output_dir)

@@ -27,9 +27,10 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
           log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None,
           validate: Optional[Callable[[Dict[str, Any]], Future]] = None,
-          validate_every: int = 20000) -> Dict[str, Any]:
+          validate_every: int = 20000, max_wall_time_s: Optional[float] = None) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
-    `max_env_steps` environment steps; writes output_dir/episodes.csv,
+    `max_env_steps` environment steps or past `max_wall_time_s` seconds of training (those of a resumed run's
+    earlier part included); counters["stopped_by"] says which of the three ended it. Writes output_dir/episodes.csv,
     output_dir/checkpoint.pt (every checkpoint_every episodes and at the end), output_dir/actor_last.pt (the policy
     at the end), output_dir/actor.pt (the policy training delivers, see below) and, with `tensorboard`, event files
     in output_dir/tensorboard (rollout/, train/, slam/, time/ keys over environment steps). Returns the counters.
@@ -80,7 +81,16 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     pending: Optional[_PendingValidation] = None
     # Steps of the last validation taken (a failed one too, so that the schedule goes on by steps).
     last_validation = counters["validations"][-1]["env_steps"] if counters["validations"] else 0
-    while counters["episodes"] < episodes and (max_env_steps is None or counters["env_steps"] < max_env_steps):
+    def budget_spent() -> Optional[str]:
+        if counters["episodes"] >= episodes:
+            return "episodes"
+        if max_env_steps is not None and counters["env_steps"] >= max_env_steps:
+            return "env_steps"
+        if max_wall_time_s is not None and counters["wall_time_s"] >= max_wall_time_s:
+            return "wall_time"
+        return None
+
+    while budget_spent() is None:
         episode = counters["episodes"]
         clock = time.perf_counter()
         state, _ = env.reset(seed=episode_seed(seed, episode))
@@ -133,8 +143,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             csv.DictWriter(stream, EPISODE_COLUMNS).writerow(row)
         if events is not None:
             _log_scalars(events, row, counters["env_steps"])
-        last = counters["episodes"] == episodes or (max_env_steps is not None
-                                                    and counters["env_steps"] >= max_env_steps)
+        last = budget_spent() is not None
         checkpoint_due = counters["episodes"] % checkpoint_every == 0 or last
         if validate is not None and (last or counters["env_steps"] >= _next_multiple(last_validation,
                                                                                      validate_every)):
@@ -155,6 +164,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         if checkpoint_due:
             agent.save(checkpoint, counters)
     learner.shutdown()
+    counters["stopped_by"] = budget_spent()
     if events is not None:
         events.close()
     save_atomically(agent.policy_state_dict(), output_dir / "actor_last.pt")

@@ -40,6 +40,9 @@ class AgentNodeParams:
     """Training episodes (the paper's 2000), counting those of a resumed run."""
     max_env_steps: int = 0
     """Also stop after the first episode that ends past this many environment steps (0: no step budget)."""
+    max_train_minutes: float = 0.0
+    """Also stop after the first episode that ends past this many minutes of training (0: no time budget). Where a
+    run stops then depends on the machine's speed: the same seed gives the same run only without it."""
     output_dir: str = "~/.ros/rl_slam/train"
     """Where episodes.csv, checkpoint.pt, actor.pt, summary.json, the plots and tensorboard/ go."""
     seed: int = 0
@@ -64,6 +67,10 @@ class AgentNodeParams:
     """Seed of the validation's pairs (another than the world's target list's) and of its noise."""
     reset_mapper: bool = True
     """Call mapper/reset before training, so that every run maps its world from scratch."""
+
+    def __post_init__(self) -> None:
+        if self.max_train_minutes < 0:
+            raise ValueError(f"~max_train_minutes must be >= 0 (0: no time budget), got {self.max_train_minutes}")
 
 
 def _git_sha() -> str:
@@ -120,7 +127,7 @@ def main() -> None:
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
                          max_env_steps=p.max_env_steps or None, validate=validate,
-                         validate_every=p.validate_every)
+                         validate_every=p.validate_every, max_wall_time_s=p.max_train_minutes * 60 or None)
     except (CheckpointError, TimeoutError, ValueError, rospy.ROSException) as exc:
         # The last checkpoint stays: `resume:=true` continues from it once the cause is fixed.
         rospy.logfatal("ddpg_agent: %s", exc)
@@ -139,7 +146,7 @@ def main() -> None:
     evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
-               "episodes": counters["episodes"],
+               "episodes": counters["episodes"], "stopped_by": counters["stopped_by"],
                "steps_per_s": round(counters["env_steps"] / max(counters["wall_time_s"], 1e-9), 1),
                "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
@@ -151,8 +158,9 @@ def main() -> None:
     write_json(output_dir / "summary.json", summary)
     actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])
                if evaluation["actions_mean"] is not None else "no success")
-    rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s); evaluation: success %.0f %%, %s; %s",
-                  summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
+    rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s), stopped by its %s budget; evaluation: "
+                  "success %.0f %%, %s; %s", summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
+                  counters["stopped_by"].replace("_", " "),
                   100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
     validated = counters.get("validated")
     if validated is not None:

@@ -81,6 +81,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     pending: Optional[_PendingValidation] = None
     # Steps of the last validation taken (a failed one too, so that the schedule goes on by steps).
     last_validation = counters["validations"][-1]["env_steps"] if counters["validations"] else 0
+
     def budget_spent() -> Optional[str]:
         if counters["episodes"] >= episodes:
             return "episodes"

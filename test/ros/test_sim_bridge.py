@@ -20,6 +20,7 @@ from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 from rl_slam.msg import EpisodeStatus
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
 
+WARM_UP_TIMEOUT = 90.0  # rospy's connect retries back off to 16 s and more
 
 
 class SimBridgeTest(unittest.TestCase):
@@ -40,9 +41,16 @@ class SimBridgeTest(unittest.TestCase):
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
         cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
         cls.load_world = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)
-        # Messages published before a subscriber connects are lost: wait for every connection.
-        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0
-                        and all(s.get_num_connections() > 0 for s in cls.subscribers))
+        # Messages published before a subscriber connects are lost, and a rospy subscriber counts a connection
+        # before it is made (a failed connect is retried after 1, 2, 4... s): step and reset until every topic,
+        # initialpose (sent only at resets) among them, has delivered.
+        assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0)
+        deadline = time.monotonic() + WARM_UP_TIMEOUT
+        while len(cls.latest) < len(topics) or not cls.clock_stamps:
+            assert time.monotonic() < deadline, f"topics never delivered: {sorted(set(topics) - set(cls.latest))}"
+            cls.reset(ResetEpisodeRequest())
+            cls.cmd_pub.publish(Twist())
+            time.sleep(0.2)
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 
@@ -78,7 +86,6 @@ class SimBridgeTest(unittest.TestCase):
     def test_topics_types_and_frames(self):
         self.start_episode()
         self.step()
-        self.assertTrue(wait_for(lambda: len(self.latest) == 8), f"missing topics: {sorted(self.latest)}")
         with self.lock:
             latest = dict(self.latest)
         self.assertEqual(latest["scan"].header.frame_id, "laser")

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """RosNavEnv through the ROS stack passes gymnasium's environment checker (seeded steps compared without their
-info), and an episode driven through it ends the way the bridge says, with the reward server's reward."""
+info), an episode driven through it ends the way the bridge says, with the reward server's reward, and it starts
+even when the first messages are lost."""
 
 import unittest
 import warnings
@@ -57,6 +58,25 @@ class RosEnvTest(unittest.TestCase):
                 break
         # Standing still for the bridge's 40-step budget: a time-out, which truncates and does not terminate.
         self.assertEqual((step, info["outcome"], terminated, truncated), (40, Outcome.TIMED_OUT, False, True))
+
+    def test_3_a_start_up_that_loses_messages_probes_again(self):
+        # What a subscriber that rospy counted but had not yet connected does to the first steps.
+        class StatusesLost(RosNavEnv):
+            statuses_lost = 0
+
+            def _store(self, msg, key):
+                if key == "status" and self.statuses_lost < 3:
+                    self.statuses_lost += 1
+                    return
+                super()._store(msg, key)
+
+        env = StatusesLost()
+        try:
+            self.assertEqual(env.statuses_lost, 3)
+            observation, _ = env.reset(seed=7)
+            self.assertTrue(env.observation_space.contains(observation))
+        finally:
+            env.close()
 
 
 if __name__ == "__main__":

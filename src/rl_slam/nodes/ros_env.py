@@ -24,6 +24,12 @@ from rl_slam.sim.navigation import Outcome
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
 
 
+STARTUP_TIMEOUT_S = 90.0
+"""How long the first whole step may take to come back: rospy's connect retries back off to 16 s and more."""
+STARTUP_RETRY_S = 1.0
+"""Reset again after this long without the probe step's messages."""
+
+
 class RosNavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
@@ -47,24 +53,41 @@ class RosNavEnv(gymnasium.Env):
         self._cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=timeout)
         self._reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
-        self._wait(lambda: self._cmd.get_num_connections() > 0
-                   and all(s.get_num_connections() > 0 for s in self._subscribers), "the bridge and reward server")
         self.last_reward: Optional[RewardTerms] = None
+        self._wait_for_a_whole_step()
 
     def _store(self, msg, key: str) -> None:
         with self._arrived:
             self._latest[key] = msg
             self._arrived.notify_all()
 
-    def _wait(self, predicate, what: str) -> None:
-        deadline = time.monotonic() + self.timeout  # wall clock: simulated time waits for us
+    def _wait_for_a_whole_step(self) -> None:
+        """A rospy subscriber counts a connection before it is made and retries a failed connect after 1, 2, 4... s,
+        so the first messages of the stack's nodes to each other can be lost, and with them a step's observation or
+        reward. Reset and step until one whole step comes back, resetting again after each silent second. Training
+        reseeds every episode's reset, so this probe moves no episode's start or goal (its scans do enter the map)."""
+        self._wait(lambda: self._cmd.get_num_connections() > 0, "cmd_vel subscriber (the bridge)")
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
+        while True:
+            try:
+                self._start_episode(ResetEpisodeRequest(), STARTUP_RETRY_S)
+                self._advance(np.zeros(2), STARTUP_RETRY_S)
+                return
+            except TimeoutError as exc:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"the bridge and reward server: {exc} after {STARTUP_TIMEOUT_S:.0f} s of "
+                                       "resets and steps") from None
+
+    def _wait(self, predicate, what: str, timeout: Optional[float] = None) -> None:
+        timeout = self.timeout if timeout is None else timeout
+        deadline = time.monotonic() + timeout  # wall clock: simulated time waits for us
         with self._arrived:
             while not predicate():
                 if rospy.is_shutdown():
                     raise RuntimeError("ROS shut down")
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
-                    raise TimeoutError(f"no {what} within {self.timeout:.0f} s")
+                    raise TimeoutError(f"no {what} within {timeout:.0f} s")
                 self._arrived.wait(min(remaining, 0.1))
 
     def _observation_at(self, stamp) -> bool:
@@ -79,18 +102,29 @@ class RosNavEnv(gymnasium.Env):
             request.set_start, request.start = True, Pose2D(*options["start"])
         if options.get("goal") is not None:
             request.set_goal, request.goal = True, Point(options["goal"][0], options["goal"][1], 0.0)
+        response = self._start_episode(request)
+        info = {"start": (response.start.x, response.start.y, response.start.theta),
+                "goal": (response.goal.x, response.goal.y), "episode": response.episode}
+        return self._observation(), info
+
+    def _start_episode(self, request: ResetEpisodeRequest, timeout: Optional[float] = None):
         response = self._reset(request)
         if not response.success:
             raise ValueError(f"reset_episode refused: {response.message}")
         self._wait(lambda: (self._latest.get("status") is not None
                             and self._latest["status"].episode == response.episode
                             and self._latest["status"].step == 0
-                            and self._observation_at(self._latest["status"].header.stamp)), "first observation")
-        info = {"start": (response.start.x, response.start.y, response.start.theta),
-                "goal": (response.goal.x, response.goal.y), "episode": response.episode}
-        return self._observation(), info
+                            and self._observation_at(self._latest["status"].header.stamp)), "first observation",
+                   timeout)
+        return response
 
     def step(self, action):
+        outcome = self._advance(action)
+        info = {"outcome": outcome, "map_confidence": self.last_reward.map_confidence, "terms": self.last_reward}
+        return (self._observation(), float(self.last_reward.reward), outcome in (Outcome.REACHED, Outcome.COLLIDED),
+                outcome == Outcome.TIMED_OUT, info)
+
+    def _advance(self, action, timeout: Optional[float] = None) -> Outcome:
         action = np.clip(np.asarray(action, dtype=np.float64), self.action_space.low, self.action_space.high)
         command = action * self.action_scale
         with self._arrived:
@@ -104,12 +138,9 @@ class RosNavEnv(gymnasium.Env):
             return (status.header.stamp > before and self._observation_at(status.header.stamp)
                     and reward is not None and reward.header.stamp == status.header.stamp)
 
-        self._wait(complete, "step result (scan, odom, status and reward)")
+        self._wait(complete, "step result (scan, odom, status and reward)", timeout)
         status, self.last_reward = self._latest["status"], self._latest["reward"]
-        outcome = Outcome(status.outcome)
-        info = {"outcome": outcome, "map_confidence": self.last_reward.map_confidence, "terms": self.last_reward}
-        return (self._observation(), float(self.last_reward.reward), outcome in (Outcome.REACHED, Outcome.COLLIDED),
-                outcome == Outcome.TIMED_OUT, info)
+        return Outcome(status.outcome)
 
     def _observation(self) -> np.ndarray:
         scan, odom, status = self._latest["scan"], self._latest["odom"], self._latest["status"]

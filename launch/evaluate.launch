@@ -1,6 +1,7 @@
 <!-- Evaluates a planner through the standard move_base action on a world's fixed target list; ends when done.
      roslaunch rl_slam evaluate.launch [planner:=baseline|policy|move_base] [policy:=ACTOR.pt] [world:=Env-1]
-                                       [episodes:=100] [output_dir:=...] [seed:=0] [gui:=true]
+                                       [episodes:=100] [output_dir:=...] [seed:=0] [perfect_odometry:=true]
+                                       [gui:=true]
      Results in output_dir: episodes.csv and summary.json, as `rosrun rl_slam evaluate` writes them.
      planner:=move_base starts no planner: run your own move_base node (named move_base, e.g. with
      config/move_base.yaml) beside this launch. It runs on ROS time at its own rates, so the bridge then steps in
@@ -17,6 +18,8 @@
   <arg name="seed" default="0" doc="episode i: sensor and odometry noise seeded with seed + i"/>
   <arg name="episode_timeout" default="120" doc="wall-clock seconds per episode before its goal is cancelled"/>
   <arg name="realtime_factor" default="1.0" doc="planner:=move_base: simulated seconds per wall-clock second"/>
+  <arg name="perfect_odometry" default="false"
+       doc="true: odometry that does not drift, so the goal the policy sees is the true one (a diagnosis, not the paper's test)"/>
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -29,6 +32,9 @@
     <param name="realtime_factor" value="$(arg realtime_factor)"/>
     <!-- The bridge ends an episode at the same action count as the planner: it records the time-out. -->
     <param name="episode/max_steps" value="$(arg max_actions)"/>
+    <param if="$(arg perfect_odometry)" name="odometry/translation_std" value="0.0"/>
+    <param if="$(arg perfect_odometry)" name="odometry/rotation_per_translation_std" value="0.0"/>
+    <param if="$(arg perfect_odometry)" name="odometry/rotation_std" value="0.0"/>
   </node>
 
   <!-- No mapper: the identity map -> odom, as in sim.launch (odometry restarts at the true pose every episode). -->

@@ -125,19 +125,24 @@ class MoveBaseActionTest(unittest.TestCase):
         finally:
             self.assertTrue(load("Env-2").success)
 
-    def test_evaluate_launch_scores_as_the_ros_free_evaluator(self):
+    def run_evaluate_launch(self, *args):
+        """evaluate.launch on Env-2 with `args`, on a master of its own: (its summary, its output folder)."""
         output_dir = Path(tempfile.mkdtemp(prefix="evaluate_launch_"))
         port = free_port()
         env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
                    ROS_HOME=tempfile.mkdtemp(prefix="evaluate_launch_home_"))
         run = subprocess.run(["roslaunch", "-p", str(port), "rl_slam", "evaluate.launch", "world:=Env-2",
-                              f"episodes:={EPISODES}", f"output_dir:={output_dir}", "seed:=0"],
+                              f"output_dir:={output_dir}", "seed:=0", *args],
                              env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
         self.assertIn("evaluator: done", run.stdout, run.stdout[-3000:])
-        summary = json.loads((output_dir / "summary.json").read_text())
+        return json.loads((output_dir / "summary.json").read_text()), output_dir
+
+    def test_evaluate_launch_scores_as_the_ros_free_evaluator(self):
+        summary, output_dir = self.run_evaluate_launch(f"episodes:={EPISODES}")
         self.assertGreater(summary["success_ratio"], 0.0)
         self.assertEqual(summary["episodes"], EPISODES)
-        self.assertEqual((summary["planner"], summary["world"], summary["max_actions"]), ("baseline", "Env-2", 300))
+        self.assertEqual((summary["planner"], summary["world"], summary["max_actions"], summary["odometry"]),
+                         ("baseline", "Env-2", 300, "drifting"))
         rows = read_rows(output_dir / "episodes.csv")
         self.assertEqual(len(rows), EPISODES)
 
@@ -152,6 +157,10 @@ class MoveBaseActionTest(unittest.TestCase):
             self.assertEqual((ours["outcome"], ours["actions"]), (theirs["outcome"], theirs["actions"]))
             self.assertAlmostEqual(float(ours["path_length_m"]), float(theirs["path_length_m"]), places=6)
             self.assertAlmostEqual(float(ours["min_clearance_m"]), float(theirs["min_clearance_m"]), places=6)
+
+    def test_evaluate_launch_with_perfect_odometry_says_so(self):
+        summary, _ = self.run_evaluate_launch("episodes:=1", "perfect_odometry:=true")
+        self.assertEqual((summary["episodes"], summary["odometry"]), (1, "perfect"))
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ bridge published none).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import threading
 import time
@@ -35,6 +36,7 @@ from rl_slam.eval.targets import TargetList, TargetPair, targets_for
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
 from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.robot import RobotModel, get_robot
 from rl_slam.sim.world import World, load_world
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
@@ -209,6 +211,12 @@ def write_results(output_dir: Path, records: List[EpisodeRecord], extra: Dict[st
     return summary
 
 
+def _bridge_odometry() -> str:
+    """perfect or drifting, as `rosrun rl_slam evaluate` records it: from the bridge's ~odometry parameters."""
+    noise = ros_params.load(OdometryNoise, "sim_bridge/odometry")
+    return "drifting" if any(dataclasses.astuple(noise)) else "perfect"
+
+
 def main() -> None:
     rospy.init_node("evaluator")
     started = time.monotonic()
@@ -225,7 +233,8 @@ def main() -> None:
         summary = write_results(output_dir, records, {
             "world": world.name, "robot": robot.name, "planner": params.planner, "seed": params.seed,
             "max_actions": rospy.get_param("sim_bridge/episode/max_steps", 1000),
-            "interface": "move_base_msgs/MoveBaseAction", "wall_time_s": round(time.monotonic() - started, 1)})
+            "odometry": _bridge_odometry(), "interface": "move_base_msgs/MoveBaseAction",
+            "wall_time_s": round(time.monotonic() - started, 1)})
     except (EvaluationError, ValueError, OSError, rospy.ROSException, rospy.ServiceException) as exc:
         rospy.logfatal("evaluator: %s", exc)
         rospy.signal_shutdown("evaluation failed")

@@ -4,6 +4,7 @@ and serves dynamic_map, ~reset (which the bridge calls when it loads another wor
 
 import math
 import threading
+import time
 import unittest
 
 import dynamic_reconfigure.client
@@ -17,11 +18,14 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
+from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose
 
+START = ResetEpisodeRequest(set_start=True, start=Pose2D(-2.0, -1.2, 0.0), set_goal=True, goal=Point(2.3, 1.6, 0.0))
+# Topics with a message every step (the map and the posterior come at intervals).
+PER_STEP_TOPICS = ("sim_bridge/episode_status", "sim_bridge/ground_truth", "scan", "mapper/map_correction")
 
 
 class MapperNodeTest(unittest.TestCase):
@@ -42,9 +46,18 @@ class MapperNodeTest(unittest.TestCase):
         cls.reset_episode = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
-        # Messages published before a subscriber connects are lost: wait for every connection.
+        # Messages published before a subscriber connects are lost, and a rospy subscriber counts a connection
+        # before it is made (wall_clock.WARM_UP_TIMEOUT): a lost command would stall the lockstep bridge. Step and
+        # reset until every per-step topic has delivered.
         assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0
                         and all(s.get_num_connections() > 0 for s in subscribers))
+        deadline = time.monotonic() + WARM_UP_TIMEOUT
+        while not all(name in cls.latest for name in PER_STEP_TOPICS):
+            assert time.monotonic() < deadline, \
+                f"topics never delivered: {sorted(set(PER_STEP_TOPICS) - set(cls.latest))}"
+            cls.reset_episode(START)
+            cls.cmd_pub.publish(Twist())
+            time.sleep(0.2)
 
     @classmethod
     def _store(cls, msg, name):
@@ -74,8 +87,7 @@ class MapperNodeTest(unittest.TestCase):
         return self.distance(self.tf_buffer.lookup_transform("map", "base_link", truth.header.stamp).transform, truth)
 
     def start(self):
-        response = self.reset_episode(ResetEpisodeRequest(set_start=True, start=Pose2D(-2.0, -1.2, 0.0),
-                                                          set_goal=True, goal=Point(2.3, 1.6, 0.0)))
+        response = self.reset_episode(START)
         self.assertTrue(response.success, response.message)
 
     def test_1_map_posterior_and_transform(self):

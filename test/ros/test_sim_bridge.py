@@ -15,12 +15,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
+from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
-
-WARM_UP_TIMEOUT = 90.0  # rospy's connect retries back off to 16 s and more
 
 
 class SimBridgeTest(unittest.TestCase):

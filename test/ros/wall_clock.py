@@ -3,6 +3,9 @@
 import time
 
 TIMEOUT = 30.0
+# For a test's first messages: a rospy subscriber counts a connection before it is made, and a failed connect is
+# retried after 1, 2, 4... s, so a message sent once the count is up can still be lost for 16 s and more.
+WARM_UP_TIMEOUT = 90.0
 
 
 def wait_for(predicate, timeout=TIMEOUT):

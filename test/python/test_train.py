@@ -136,11 +136,12 @@ def test_a_failed_validation_is_logged_and_leaves_actor_pt_alone(tmp_path):
     assert all(torch.equal(last[k], delivered[k]) for k in last)
 
 
-def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process():
+def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process(tmp_path):
     spec = ValidationSpec("Env-1", "rosbot", shaped=True, params=PARAMS, episodes=3, seed=1, max_actions=40)
     policy = DDPGAgent(44, PARAMS, seed=5).policy_state_dict()
-    with PolicyValidator(spec) as validate:
+    with PolicyValidator(spec, tmp_path / "queue") as validate:
         in_worker = validate(policy).result(timeout=120)
+    assert not (tmp_path / "queue").exists()  # closing removes the policies' folder
     assert isinstance(validate(policy).exception(), RuntimeError)  # a closed validator answers, not raises
     env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=40), seed=1)
     targets = draw_targets(load_world("Env-1"), ROSBOT.radius, count=3, seed=1)
@@ -149,9 +150,9 @@ def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process()
     assert in_worker == in_process
 
 
-def test_a_validation_worker_that_cannot_start_fails_its_validations_and_closes():
+def test_a_validation_worker_that_cannot_start_fails_its_validations_and_closes(tmp_path):
     params = DDPGParams()  # the paper's 3 x 512 actor: 2 MB, more than a pipe holds
-    validate = PolicyValidator(ValidationSpec("no_such_world", "rosbot", shaped=True, params=params))
+    validate = PolicyValidator(ValidationSpec("no_such_world", "rosbot", shaped=True, params=params), tmp_path)
     policy = DDPGAgent(44, params).policy_state_dict()
     assert validate(policy).exception(timeout=120) is not None
     assert validate(policy).exception(timeout=120) is not None
@@ -166,7 +167,7 @@ def test_resumed_run_validates_as_an_uninterrupted_one(tmp_path):
 
     def validated_run(output_dir, episodes, resume=False):
         env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
-        with PolicyValidator(spec) as validate:
+        with PolicyValidator(spec, output_dir / "validation_queue") as validate:
             counters = train(env, DDPGAgent(44, PARAMS, seed=0), episodes, output_dir, seed=4, resume=resume,
                              checkpoint_every=2, log=lambda _: None, validate_every=20, validate=validate)
         env.close()

@@ -65,6 +65,7 @@ class TrainLaunchTest(unittest.TestCase):
         # A tiny run validates once, at its end: actor.pt is then the last policy.
         self.assertEqual([v["env_steps"] for v in summary["validations"]], [summary["env_steps"]])
         self.assertEqual(summary["validated"], summary["validations"][0])
+        self.assertFalse((output_dir / "validation_queue").exists())  # the validator's folder, removed at the end
         self.assertEqual(summary["eval"]["policy"], summary["eval_last"]["policy"])
         self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)

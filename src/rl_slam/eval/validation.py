@@ -5,7 +5,6 @@ from __future__ import annotations
 import multiprocessing
 import os
 import shutil
-import tempfile
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,13 +48,17 @@ class PolicyValidator:
     the training loop drove them itself while the learner waited (about 14 s a validation). The worker's result
     depends only on the policy and the spec, so training stays repeatable. Close it (or use it as a context
     manager) to stop the worker. As with any spawned process, a script that creates one must guard its entry
-    point with `if __name__ == "__main__":` (the worker imports the script's file)."""
+    point with `if __name__ == "__main__":` (the worker imports the script's file).
 
-    def __init__(self, spec: ValidationSpec) -> None:
+    The policies wait for the worker as files in `work_dir` (created if missing, removed at close): a training run
+    gives a folder of its own output, so that a killed run leaves them there, not in /tmp."""
+
+    def __init__(self, spec: ValidationSpec, work_dir: Path) -> None:
+        self._directory = Path(work_dir)
+        self._directory.mkdir(parents=True, exist_ok=True)
         # spawn, not fork: the parent has threads (rospy's, torch's) that a forked child would inherit mid-lock.
         self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
                                              initializer=_start_worker, initargs=(spec,))
-        self._directory = Path(tempfile.mkdtemp(prefix="rl_slam_validation_"))
         self._submitted = 0
 
     def __call__(self, policy: Dict[str, Any]) -> Future:

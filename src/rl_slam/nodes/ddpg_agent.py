@@ -121,7 +121,8 @@ def main() -> None:
                            p.validation_seed)
             raise SystemExit(1)
         validate = PolicyValidator(ValidationSpec(world_name, robot_name, shaped, ddpg, p.validation_episodes,
-                                                  p.validation_seed, p.eval_max_steps))
+                                                  p.validation_seed, p.eval_max_steps),
+                                   output_dir / "validation_queue")
     try:
         env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,

@@ -6,6 +6,7 @@ rewards included; a corrupt checkpoint ends the launch with a clear error."""
 import csv
 import json
 import os
+import shutil
 import socket
 import subprocess
 import tempfile
@@ -25,13 +26,16 @@ def free_port():
 
 def train(output_dir, episodes, resume, repeatable=False, timeout=180):
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
-               ROS_HOME=tempfile.mkdtemp(prefix="train_launch_test_"))
+    ros_home = tempfile.mkdtemp(prefix="train_launch_test_")
+    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost", ROS_HOME=ros_home)
     command = ["roslaunch", "-p", str(port), "rl_slam", "train.launch", f"episodes:={episodes}",
                f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
                "eval_episodes:=3", "validation_episodes:=2", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
-    return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                          timeout=timeout)
+    try:
+        return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              timeout=timeout)
+    finally:
+        shutil.rmtree(ros_home, ignore_errors=True)
 
 
 def rows(output_dir):
@@ -40,15 +44,20 @@ def rows(output_dir):
 
 
 class TrainLaunchTest(unittest.TestCase):
+    def output_dir(self):
+        path = Path(tempfile.mkdtemp(prefix="train_output_"))
+        self.addCleanup(shutil.rmtree, path, ignore_errors=True)
+        return path
+
     def test_a_corrupt_checkpoint_ends_the_launch_with_a_clear_error(self):
-        output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        output_dir = self.output_dir()
         (output_dir / "checkpoint.pt").write_bytes(b"not a checkpoint")
         run = train(output_dir, 3, resume=True, timeout=90)
         self.assertIn("checkpoint.pt: not a readable checkpoint", run.stdout, run.stdout[-3000:])
         self.assertEqual((output_dir / "checkpoint.pt").read_bytes(), b"not a checkpoint")  # nothing lost
 
     def test_train_then_resume(self):
-        output_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        output_dir = self.output_dir()
         first = train(output_dir, 3, resume=False, repeatable=True)
         self.assertIn("ddpg_agent: done", first.stdout, first.stdout[-3000:])
         for name in ("episodes.csv", "checkpoint.pt", "actor.pt", "actor_last.pt", "validations.csv", "summary.json",
@@ -60,6 +69,9 @@ class TrainLaunchTest(unittest.TestCase):
             self.assertIn(key, summary)
         for key in ("success_ratio", "actions_mean", "actions_std", "collisions", "timeouts"):
             self.assertIn(key, summary["eval"])
+        # CPU seconds of every node while training.
+        self.assertGreaterEqual(set(summary["cpu_s"]), {"sim_bridge", "mapper", "reward_server", "ddpg_agent"})
+        self.assertGreater(sum(summary["cpu_s"].values()), 0.0)
         self.assertEqual(summary["eval"]["episodes"], 3)  # the first 3 pairs of worlds/targets/Env-1.yaml
         self.assertEqual(summary["eval_last"]["episodes"], 3)
         # A tiny run validates once, at its end: actor.pt is then the last policy.
@@ -78,7 +90,7 @@ class TrainLaunchTest(unittest.TestCase):
 
         # The shaped reward's map term and the filter's pose come from the mapper, a process of its own: with
         # repeatable:=true the same seed must still give the same returns, however the processes were scheduled.
-        repeat_dir = Path(tempfile.mkdtemp(prefix="train_output_"))
+        repeat_dir = self.output_dir()
         repeat = train(repeat_dir, 3, resume=False, repeatable=True)
         self.assertIn("ddpg_agent: done", repeat.stdout, repeat.stdout[-3000:])
         self.assertEqual(rows(repeat_dir), first_rows)

@@ -51,9 +51,10 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
-    # the environment), waiting for an update still running when the environment was done, and waiting for a
-    # validation (they run beside training).
-    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_wait": 0.0, "validation": 0.0}
+    # the environment) and the worker's CPU seconds in them (less where other work shared its core), waiting for an
+    # update still running when the environment was done, and waiting for a validation (they run beside training).
+    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_wait": 0.0,
+              "validation": 0.0}
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
     if resume and checkpoint.exists():
         counters.update(agent.load(checkpoint))
@@ -115,10 +116,11 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             now = time.perf_counter()
             timing["environment"] += now - clock
             if update is not None:
-                new_losses, busy = update.result()
+                new_losses, busy, busy_cpu = update.result()
                 # With policy_delay > 1 most updates leave the actor alone: keep its last loss, not a NaN.
                 losses.update({k: v for k, v in new_losses.items() if not math.isnan(v)})
                 timing["learner"] += busy
+                timing["learner_cpu"] += busy_cpu
                 timing["learner_wait"] += time.perf_counter() - now
             agent.transitions.add(state, action, reward, next_state, terminated, truncated)
             state = next_state
@@ -222,10 +224,10 @@ def _record_validation(pending: _PendingValidation, counters: Dict[str, Any], ou
 
 
 def _timed_updates(agent: DDPGAgent, count: int):
-    started = time.perf_counter()
+    started, started_cpu = time.perf_counter(), time.thread_time()
     for _ in range(count):
         losses = agent.update()
-    return losses, time.perf_counter() - started
+    return losses, time.perf_counter() - started, time.thread_time() - started_cpu
 
 
 def _log_scalars(writer, row: Dict[str, Any], step: int) -> None:

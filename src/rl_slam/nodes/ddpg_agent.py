@@ -4,12 +4,19 @@ checkpoint.pt, actor.pt, actor_last.pt, summary.json, *.png}."""
 
 from __future__ import annotations
 
+import os
 import platform
 import subprocess
 import sys
+import xmlrpc.client
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Dict
+from urllib.parse import urlparse
 
+import rosgraph
+import rosgraph.network
+import rosnode
 import rospy
 import torch
 from std_srvs.srv import Trigger
@@ -24,6 +31,7 @@ from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.process_cpu import CpuMeter
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
@@ -73,6 +81,28 @@ class AgentNodeParams:
             raise ValueError(f"~max_train_minutes must be >= 0 (0: no time budget), got {self.max_train_minutes}")
 
 
+def _local_node_pids() -> Dict[str, int]:
+    """The pid of every node of the graph that runs on this machine (rosnode's getPid), for the CPU time each
+    spends while training; nodes on other machines and nodes that do not answer are left out."""
+    pids = {}
+    try:
+        master = rosgraph.Master(rospy.get_name())
+        names = rosnode.get_node_names()
+    except (rosnode.ROSNodeIOException, rosgraph.MasterException, OSError) as exc:
+        rospy.logwarn("ddpg_agent: no node list from the master (%s): no CPU time per node", exc)
+        return pids
+    for name in names:
+        try:
+            uri = rosnode.get_api_uri(master, name, skip_cache=True)
+            if uri and rosgraph.network.is_local_address(urlparse(uri).hostname):
+                code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
+                if code == 1:
+                    pids[name.lstrip("/")] = pid
+        except (rosgraph.MasterException, OSError, xmlrpc.client.Error) as exc:
+            rospy.logwarn("ddpg_agent: no pid from node %s (%s): its CPU time is left out", name, exc)
+    return pids
+
+
 def _git_sha() -> str:
     try:
         return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
@@ -114,6 +144,7 @@ def main() -> None:
     # baseline use); the validation, which chooses actor.pt, pairs of its own.
     world, robot = load_world(world_name), get_robot(robot_name)
     targets = targets_for(world, robot).first(p.eval_episodes)
+    cpu = CpuMeter(_local_node_pids())
     validate = None
     if p.validate_every > 0:
         if p.validation_seed == targets.seed:
@@ -136,6 +167,7 @@ def main() -> None:
     finally:
         if validate is not None:
             validate.close()
+    cpu_s = cpu.seconds()
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 
@@ -149,7 +181,7 @@ def main() -> None:
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
                "episodes": counters["episodes"], "stopped_by": counters["stopped_by"],
                "steps_per_s": round(counters["env_steps"] / max(counters["wall_time_s"], 1e-9), 1),
-               "time_breakdown": timing, "seed": p.seed, "reward": "slam" if shaped else "standard",
+               "time_breakdown": timing, "cpu_s": cpu_s, "cores": os.cpu_count(), "seed": p.seed, "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
                **evaluations, "validations": counters["validations"], "validated": counters.get("validated"),
@@ -163,6 +195,9 @@ def main() -> None:
                   "success %.0f %%, %s; %s", summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
                   counters["stopped_by"].replace("_", " "),
                   100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
+    rospy.loginfo("ddpg_agent: CPU seconds while training (%d cores x %.0f s): %s", os.cpu_count(),
+                  summary["wall_time_s"], ", ".join("%s %.0f" % item for item in
+                                                    sorted(cpu_s.items(), key=lambda item: -item[1])))
     validated = counters.get("validated")
     if validated is not None:
         rospy.loginfo("ddpg_agent: actor.pt is the policy at %d steps (%.0f %% on the validation's targets); the "

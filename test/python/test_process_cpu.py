@@ -1,0 +1,34 @@
+"""CPU time per process from /proc, for train.launch's summary.json `cpu_s`."""
+
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from rl_slam.process_cpu import CpuMeter, process_cpu_seconds
+
+pytestmark = pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="no /proc")
+
+
+def test_a_busy_process_counts_its_cpu_seconds_and_a_waited_child_s():
+    busy = "import time\nend = time.process_time() + 0.5\nwhile time.process_time() < end: pass\n"
+    parent = subprocess.Popen([sys.executable, "-c", f"import subprocess, sys\n"
+                               f"subprocess.run([sys.executable, '-c', {busy!r}])\n"
+                               f"input()\n"], stdin=subprocess.PIPE)
+    try:
+        meter = CpuMeter({"parent": parent.pid, "gone": 2 ** 22 + 1})
+        deadline = time.monotonic() + 60
+        while meter.seconds().get("parent", 0.0) < 0.5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        spent = meter.seconds()
+    finally:
+        parent.communicate(b"\n", timeout=60)
+    assert 0.5 <= spent["parent"] < 5.0  # the child's half second, once the parent has waited for it
+    assert "gone" not in spent
+
+
+def test_no_such_process_is_none():
+    assert process_cpu_seconds(2 ** 22 + 1) is None  # above the kernel's largest pid
+    assert process_cpu_seconds(os.getpid()) > 0.0

@@ -21,17 +21,18 @@ def process_cpu_seconds(pid: int) -> Optional[float]:
 
 
 class CpuMeter:
-    """CPU seconds that named processes spend from its creation to seconds(); a process that ended on the way (or
-    was never found) is left out."""
+    """CPU seconds that processes spend from the meter's creation to seconds(), by name: one found only then
+    (started later, or restarted under another pid) counts all its CPU time, one that ended on the way none."""
 
     def __init__(self, pids: Mapping[str, int]) -> None:
-        self._pids = dict(pids)
-        self._start = {name: process_cpu_seconds(pid) for name, pid in self._pids.items()}
+        self._start = {name: (pid, process_cpu_seconds(pid)) for name, pid in pids.items()}
 
-    def seconds(self) -> Dict[str, float]:
+    def seconds(self, pids: Mapping[str, int]) -> Dict[str, float]:
         spent = {}
-        for name, pid in self._pids.items():
-            now, start = process_cpu_seconds(pid), self._start[name]
-            if now is not None and start is not None and now >= start:
-                spent[name] = round(now - start, 1)
+        for name, pid in pids.items():
+            now = process_cpu_seconds(pid)
+            if now is None:
+                continue
+            start_pid, start = self._start.get(name, (None, None))
+            spent[name] = round(now - (start if start_pid == pid and start is not None else 0.0), 1)
         return spent

@@ -17,16 +17,23 @@ def test_a_busy_process_counts_its_cpu_seconds_and_a_waited_child_s():
     parent = subprocess.Popen([sys.executable, "-c", f"import subprocess, sys\n"
                                f"subprocess.run([sys.executable, '-c', {busy!r}])\n"
                                f"input()\n"], stdin=subprocess.PIPE)
+    gone = 2 ** 22 + 1  # above the kernel's largest pid
     try:
-        meter = CpuMeter({"parent": parent.pid, "gone": 2 ** 22 + 1})
+        meter = CpuMeter({"parent": parent.pid, "gone": gone, "restarted": os.getpid()})
+        later = subprocess.Popen([sys.executable, "-c", busy + "input()\n"], stdin=subprocess.PIPE)
+        processes = {"parent": parent.pid, "gone": gone, "restarted": later.pid, "later": later.pid}
         deadline = time.monotonic() + 60
-        while meter.seconds().get("parent", 0.0) < 0.5 and time.monotonic() < deadline:
+        while min(meter.seconds(processes).get(name, 0.0) for name in ("parent", "later")) < 0.5:
+            assert time.monotonic() < deadline, meter.seconds(processes)
             time.sleep(0.05)
-        spent = meter.seconds()
+        spent = meter.seconds(processes)
     finally:
         parent.communicate(b"\n", timeout=60)
+        later.communicate(b"\n", timeout=60)
     assert 0.5 <= spent["parent"] < 5.0  # the child's half second, once the parent has waited for it
     assert "gone" not in spent
+    # Processes first met at the end count all their time.
+    assert spent["later"] >= 0.5 and abs(spent["restarted"] - spent["later"]) <= 0.1
 
 
 def test_no_such_process_is_none():

@@ -42,6 +42,7 @@ MatchPoints ScanMatcher::MakeMatchPoints(const std::vector<double>& beam_angles_
 double ScanMatcher::CorrespondenceDistanceSquared(const GridMap& map,
                                                   const Eigen::Vector2d& end_point,
                                                   const Eigen::Vector2d& free_point) const {
+  const double end_x = end_point.x(), end_y = end_point.y();
   const Eigen::Vector2i hit_cell = map.WorldToCell(end_point);
   const Eigen::Vector2i free_shift = map.WorldToCell(free_point) - hit_cell;
   const int k = options_.kernel_size;
@@ -70,7 +71,11 @@ double ScanMatcher::CorrespondenceDistanceSquared(const GridMap& map,
           free_in_tile ? &tile_cells[(free_y << GridMap::kTileBits) + free_x]
                        : map.FindCell(ix + free_shift.x(), iy + free_shift.y());
       if (CanMatch(free_cell)) continue;
-      const double distance_squared = (end_point - map.HitMean(*cell, ix, iy)).squaredNorm();
+      // In scalars: Eigen's packed subtraction of the freshly built 2-vector stalled on store-to-load forwarding,
+      // a third of the mapper's time (perf annotate); the result is the same to the bit.
+      const Eigen::Vector2d mean = map.HitMean(*cell, ix, iy);
+      const double error_x = end_x - mean.x(), error_y = end_y - mean.y();
+      const double distance_squared = error_x * error_x + error_y * error_y;
       if (best < 0.0 || distance_squared < best) best = distance_squared;
     }
   }

@@ -71,8 +71,8 @@ double ScanMatcher::CorrespondenceDistanceSquared(const GridMap& map,
           free_in_tile ? &tile_cells[(free_y << GridMap::kTileBits) + free_x]
                        : map.FindCell(ix + free_shift.x(), iy + free_shift.y());
       if (CanMatch(free_cell)) continue;
-      // In scalars: Eigen's packed subtraction of the freshly built 2-vector stalled on store-to-load forwarding,
-      // a third of the mapper's time (perf annotate); the result is the same to the bit.
+      // In scalars: Eigen's packed subtraction of the freshly built 2-vector stalled on store-to-load forwarding
+      // (perf annotate: a third of this function's samples). The same result to the bit; README "mapper_node".
       const Eigen::Vector2d mean = map.HitMean(*cell, ix, iy);
       const double error_x = end_x - mean.x(), error_y = end_y - mean.y();
       const double distance_squared = error_x * error_x + error_y * error_y;

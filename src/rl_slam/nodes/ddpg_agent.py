@@ -181,7 +181,8 @@ def main() -> None:
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
                "episodes": counters["episodes"], "stopped_by": counters["stopped_by"],
                "steps_per_s": round(counters["env_steps"] / max(counters["wall_time_s"], 1e-9), 1),
-               "time_breakdown": timing, "cpu_s": cpu_s, "cores": os.cpu_count(), "seed": p.seed, "reward": "slam" if shaped else "standard",
+               "time_breakdown": timing, "cpu_s": cpu_s, "cores": os.cpu_count(), "seed": p.seed,
+               "reward": "slam" if shaped else "standard",
                "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
                **evaluations, "validations": counters["validations"], "validated": counters.get("validated"),

@@ -123,10 +123,10 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/train_launch.test)
   # evaluate.launch: the baseline through the move_base action on a few Env-2 targets; a goal cancelled mid-way.
   add_rostest(test/ros/evaluate_launch.test)
-  # ROS-free Python cores (simulator, reward, agent): pytest, no roscore. One worker per core (pytest-xdist): the
-  # learning test takes one core for its minutes while the other tests run on the rest.
+  # ROS-free Python cores (simulator, reward, agent): pytest, no roscore. Two workers (pytest-xdist): the learning
+  # test takes one for its minutes while the other runs the rest; more would only add torch imports.
   set(pytest_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml)
   catkin_run_tests_target("pytest" "python" "pytest-python.xml"
-    COMMAND "${PYTHON_EXECUTABLE} -m pytest ${PROJECT_SOURCE_DIR}/test/python -q -p no:cacheprovider -n auto --junitxml=${pytest_xml}"
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest ${PROJECT_SOURCE_DIR}/test/python -q -p no:cacheprovider -n 2 --junitxml=${pytest_xml}"
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()

@@ -6,9 +6,7 @@ episodes as the ROS-free evaluator."""
 import csv
 import dataclasses
 import json
-import os
-import socket
-import subprocess
+import shutil
 import tempfile
 import threading
 import unittest
@@ -22,6 +20,7 @@ from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Point, Pose2D, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
+from own_master import roslaunch  # test/ros/own_master.py
 from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.env.nav_env import NavEnv
@@ -36,12 +35,6 @@ from rl_slam.srv import LoadWorld, ResetEpisode
 EPISODES = 3
 LONG_PAIR = 1
 """Env-2's pair that takes the baseline longest among the first few (187 actions): time to cancel it mid-way."""
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def read_rows(path):
@@ -125,15 +118,15 @@ class MoveBaseActionTest(unittest.TestCase):
         finally:
             self.assertTrue(load("Env-2").success)
 
+    def temporary_dir(self, prefix):
+        path = Path(tempfile.mkdtemp(prefix=prefix))
+        self.addCleanup(shutil.rmtree, path, ignore_errors=True)
+        return path
+
     def run_evaluate_launch(self, *args):
         """evaluate.launch on Env-2 with `args`, on a master of its own: (its summary, its output folder)."""
-        output_dir = Path(tempfile.mkdtemp(prefix="evaluate_launch_"))
-        port = free_port()
-        env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost",
-                   ROS_HOME=tempfile.mkdtemp(prefix="evaluate_launch_home_"))
-        run = subprocess.run(["roslaunch", "-p", str(port), "rl_slam", "evaluate.launch", "world:=Env-2",
-                              f"output_dir:={output_dir}", "seed:=0", *args],
-                             env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+        output_dir = self.temporary_dir("evaluate_launch_")
+        run = roslaunch("evaluate.launch", ["world:=Env-2", f"output_dir:={output_dir}", "seed:=0", *args], 120)
         self.assertIn("evaluator: done", run.stdout, run.stdout[-3000:])
         return json.loads((output_dir / "summary.json").read_text()), output_dir
 
@@ -147,7 +140,7 @@ class MoveBaseActionTest(unittest.TestCase):
         self.assertEqual(len(rows), EPISODES)
 
         # The same pairs without ROS: the baseline reads only the true pose, so the episodes must be equal.
-        free_dir = Path(tempfile.mkdtemp(prefix="evaluate_free_"))
+        free_dir = self.temporary_dir("evaluate_free_")
         world = load_world("Env-2")
         targets = dataclasses.replace(self.targets, pairs=self.targets.pairs[:EPISODES])
         free = evaluate_to_dir(NavEnv(world, ROSBOT, episode=EpisodeParams(max_steps=300)), BaselinePolicy(),

@@ -5,37 +5,23 @@ rewards included; a corrupt checkpoint ends the launch with a clear error."""
 
 import csv
 import json
-import os
 import shutil
-import socket
-import subprocess
 import tempfile
 import unittest
 from pathlib import Path
 
 import rostest
 
+from own_master import roslaunch  # test/ros/own_master.py
+
 TIMING_COLUMNS = ("wall_time_s", "steps_per_s")
 
 
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def train(output_dir, episodes, resume, repeatable=False, timeout=180):
-    port = free_port()
-    ros_home = tempfile.mkdtemp(prefix="train_launch_test_")
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost", ROS_HOME=ros_home)
-    command = ["roslaunch", "-p", str(port), "rl_slam", "train.launch", f"episodes:={episodes}",
-               f"output_dir:={output_dir}", f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
-               "eval_episodes:=3", "validation_episodes:=2", "seed:=2", f"repeatable:={'true' if repeatable else 'false'}"]
-    try:
-        return subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                              timeout=timeout)
-    finally:
-        shutil.rmtree(ros_home, ignore_errors=True)
+    return roslaunch("train.launch", [f"episodes:={episodes}", f"output_dir:={output_dir}",
+                                      f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
+                                      "eval_episodes:=3", "validation_episodes:=2", "seed:=2",
+                                      f"repeatable:={'true' if repeatable else 'false'}"], timeout)
 
 
 def rows(output_dir):

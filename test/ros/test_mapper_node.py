@@ -4,7 +4,6 @@ and serves dynamic_map, ~reset (which the bridge calls when it loads another wor
 
 import math
 import threading
-import time
 import unittest
 
 import dynamic_reconfigure.client
@@ -18,7 +17,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
+from wall_clock import TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose
@@ -51,13 +50,9 @@ class MapperNodeTest(unittest.TestCase):
         # reset until every per-step topic has delivered.
         assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0
                         and all(s.get_num_connections() > 0 for s in subscribers))
-        deadline = time.monotonic() + WARM_UP_TIMEOUT
-        while not all(name in cls.latest for name in PER_STEP_TOPICS):
-            assert time.monotonic() < deadline, \
-                f"topics never delivered: {sorted(set(PER_STEP_TOPICS) - set(cls.latest))}"
-            cls.reset_episode(START)
-            cls.cmd_pub.publish(Twist())
-            time.sleep(0.2)
+        assert repeat_until(lambda: all(name in cls.latest for name in PER_STEP_TOPICS),
+                            lambda: (cls.reset_episode(START), cls.cmd_pub.publish(Twist()))), \
+            f"topics never delivered: {sorted(set(PER_STEP_TOPICS) - set(cls.latest))}"
 
     @classmethod
     def _store(cls, msg, name):

@@ -15,7 +15,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
+from wall_clock import TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
@@ -43,12 +43,9 @@ class SimBridgeTest(unittest.TestCase):
         # before it is made (a failed connect is retried after 1, 2, 4... s): step and reset until every topic,
         # initialpose (sent only at resets) among them, has delivered.
         assert wait_for(lambda: cls.cmd_pub.get_num_connections() > 0)
-        deadline = time.monotonic() + WARM_UP_TIMEOUT
-        while len(cls.latest) < len(topics) or not cls.clock_stamps:
-            assert time.monotonic() < deadline, f"topics never delivered: {sorted(set(topics) - set(cls.latest))}"
-            cls.reset(ResetEpisodeRequest())
-            cls.cmd_pub.publish(Twist())
-            time.sleep(0.2)
+        assert repeat_until(lambda: len(cls.latest) == len(topics) and cls.clock_stamps,
+                            lambda: (cls.reset(ResetEpisodeRequest()), cls.cmd_pub.publish(Twist()))), \
+            f"topics never delivered: {sorted(set(topics) - set(cls.latest))}, /clock: {bool(cls.clock_stamps)}"
         cls.tf_buffer = tf2_ros.Buffer()
         cls.tf_listener = tf2_ros.TransformListener(cls.tf_buffer)
 

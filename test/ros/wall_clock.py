@@ -15,3 +15,14 @@ def wait_for(predicate, timeout=TIMEOUT):
             return True
         time.sleep(0.005)
     return False
+
+
+def repeat_until(predicate, action, timeout=WARM_UP_TIMEOUT, period=0.2):
+    """Calls action() every `period` seconds until predicate() holds; whether it did within the timeout."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() >= deadline:
+            return False
+        action()
+        time.sleep(period)
+    return True

@@ -4,6 +4,7 @@ particles: 30
 delta: 0.05               # m per cell
 maxRange: 8.0             # m: the simulated scanner's range; longer readings are dropped
 maxUrange: 8.0            # m: beams up to this long are used for matching and mapping
+lskip: 1                  # match every 2nd beam (all 360 still map): half the mapper's CPU, the same pose error (README)
 linearUpdate: 0.25        # m: integrate a scan after this much translation ...
 angularUpdate: 0.25       # rad: ... or this much rotation
 temporalUpdate: -1.0      # s: or after this long (< 0: off)

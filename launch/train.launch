@@ -26,6 +26,7 @@
   <arg name="validate_every" default="20000" doc="steps between the map-less validations that choose actor.pt (0: none)"/>
   <arg name="validation_episodes" default="100" doc="start/goal pairs of each validation (not the evaluation's)"/>
   <arg name="mapper_scan_every" default="1" doc="publish the mapper's 360-beam scan every N steps"/>
+  <arg name="mapper_config" default="$(find rl_slam)/config/mapper.yaml" doc="mapper parameter file (gmapping names)"/>
   <arg name="gui" default="false" doc="RViz (apt-get install rviz)"/>
   <arg name="agent" default="true" doc="false: the stack without ddpg_agent_node, for another agent on RosNavEnv"/>
   <arg name="repeatable" default="false"
@@ -46,6 +47,7 @@
   <include file="$(find rl_slam)/launch/mapper.launch">
     <arg name="seed" value="$(arg seed)"/>
     <arg name="threads" value="1"/>
+    <arg name="config" value="$(arg mapper_config)"/>
   </include>
 
   <node pkg="rl_slam" type="reward_server_node" name="reward_server" output="log" required="true">

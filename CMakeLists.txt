@@ -89,6 +89,7 @@ catkin_install_python(PROGRAMS
   scripts/demo_driver_node
   scripts/evaluate
   scripts/evaluate_node
+  scripts/mapper_probe
   scripts/move_base_server_node
   scripts/render_worlds
   scripts/reproduce

@@ -8,15 +8,9 @@ import os
 import platform
 import subprocess
 import sys
-import xmlrpc.client
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict
-from urllib.parse import urlparse
 
-import rosgraph
-import rosgraph.network
-import rosnode
 import rospy
 import torch
 from std_srvs.srv import Trigger
@@ -30,6 +24,7 @@ from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
 from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.graph import local_node_pids
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.process_cpu import CpuMeter
 from rl_slam.reward.params import RewardParams
@@ -81,28 +76,6 @@ class AgentNodeParams:
             raise ValueError(f"~max_train_minutes must be >= 0 (0: no time budget), got {self.max_train_minutes}")
 
 
-def _local_node_pids() -> Dict[str, int]:
-    """The pid of every node of the graph that runs on this machine (rosnode's getPid), for the CPU time each
-    spends while training; nodes on other machines and nodes that do not answer are left out."""
-    pids = {}
-    try:
-        master = rosgraph.Master(rospy.get_name())
-        names = rosnode.get_node_names()
-    except (rosnode.ROSNodeIOException, rosgraph.MasterException, OSError) as exc:
-        rospy.logwarn("ddpg_agent: no node list from the master (%s): no CPU time per node", exc)
-        return pids
-    for name in names:
-        try:
-            uri = rosnode.get_api_uri(master, name, skip_cache=True)
-            if uri and rosgraph.network.is_local_address(urlparse(uri).hostname):
-                code, _, pid = xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())
-                if code == 1:
-                    pids[name.lstrip("/")] = pid
-        except (rosgraph.MasterException, OSError, xmlrpc.client.Error) as exc:
-            rospy.logwarn("ddpg_agent: no pid from node %s (%s): its CPU time is left out", name, exc)
-    return pids
-
-
 def _git_sha() -> str:
     try:
         return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
@@ -144,7 +117,7 @@ def main() -> None:
     # baseline use); the validation, which chooses actor.pt, pairs of its own.
     world, robot = load_world(world_name), get_robot(robot_name)
     targets = targets_for(world, robot).first(p.eval_episodes)
-    cpu = CpuMeter(_local_node_pids())
+    cpu = CpuMeter(local_node_pids())
     validate = None
     if p.validate_every > 0:
         if p.validation_seed == targets.seed:

@@ -140,7 +140,7 @@ def main() -> None:
     finally:
         if validate is not None:
             validate.close()
-    cpu_s = cpu.seconds(_local_node_pids())  # nodes that registered after the start count all their time
+    cpu_s = cpu.seconds(local_node_pids())  # nodes that registered after the start count all their time
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 

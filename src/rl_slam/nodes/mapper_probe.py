@@ -48,6 +48,9 @@ def main() -> int:
     if pid is None:
         print(f"mapper_probe: no node '{args.mapper}' on this machine", file=sys.stderr)
         return 1
+    if process_cpu_seconds(pid) is None:
+        print(f"mapper_probe: no CPU time of '{args.mapper}' (pid {pid}) in /proc", file=sys.stderr)
+        return 1
     log = PoseErrorLog()
     rospy.Subscriber("sim_bridge/ground_truth", Odometry, lambda m: log.add_truth(m.header.stamp.to_nsec(), _pose(m)),
                      queue_size=1000)

@@ -12,7 +12,6 @@ step, and the median, 95th percentile and maximum of the filter's and of odometr
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 
@@ -22,6 +21,7 @@ from nav_msgs.msg import Odometry
 
 from rl_slam.eval.pose_error import PoseErrorLog
 from rl_slam.msg import MapCorrection
+from rl_slam.nodes.geometry import quaternion_yaw
 from rl_slam.nodes.graph import local_node_pids
 from rl_slam.process_cpu import process_cpu_seconds
 
@@ -31,8 +31,7 @@ SILENCE_S = 5.0
 
 def _pose(msg: Odometry):
     pose = msg.pose.pose
-    q = pose.orientation
-    return pose.position.x, pose.position.y, math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y ** 2 + q.z ** 2))
+    return pose.position.x, pose.position.y, quaternion_yaw(pose.orientation)
 
 
 def main() -> int:

@@ -18,6 +18,7 @@ import tf2_ros
 
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior, RewardTerms
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.geometry import quaternion_yaw
 from rl_slam.reward.params import RewardParams
 from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
 from rl_slam.sim.odometry import compose
@@ -52,10 +53,6 @@ class _Posterior(NamedTuple):
 
 
 _NO_MAP = _Posterior(0, np.zeros((0, 2)), 0.0)
-
-
-def _quaternion_yaw(q) -> float:
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
 
 
 class RewardServerNode:
@@ -140,7 +137,7 @@ class RewardServerNode:
         if _poll(lambda: self._tf.can_transform(p.odom_frame, p.base_frame, stamp), TRANSFORM_WAIT_S) is None:
             return None
         odom_to_base = self._tf.lookup_transform(p.odom_frame, p.base_frame, stamp).transform
-        pose = (odom_to_base.translation.x, odom_to_base.translation.y, _quaternion_yaw(odom_to_base.rotation))
+        pose = (odom_to_base.translation.x, odom_to_base.translation.y, quaternion_yaw(odom_to_base.rotation))
         if not p.use_particle_filter_pose:
             return pose
         if correction is None:

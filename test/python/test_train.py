@@ -42,8 +42,8 @@ def test_training_writes_one_csv_row_per_episode_a_checkpoint_and_tensorboard_ev
     assert (tmp_path / "checkpoint.pt").exists()
     assert {row["outcome"] for row in rows} <= {"reached", "collided", "timed_out"}
     assert int(rows[-1]["env_steps"]) == counters["env_steps"]
-    assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_cpu", "learner_wait",
-                                       "validation"}
+    assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_cpu", "learner_targets",
+                                       "learner_wait", "validation"}
     assert 0 < counters["time_s"]["learner_cpu"] <= counters["time_s"]["learner"]
 
 

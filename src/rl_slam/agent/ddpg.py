@@ -8,7 +8,7 @@ import math
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 import torch
@@ -27,6 +27,13 @@ _STRUCTURE = ("hidden_units", "hidden_layers", "twin_critics")
 """Parameters that shape the networks a checkpoint holds."""
 AVERAGE_ACTOR = "actor_average"
 """Checkpoint key of the moving average that policy_average_tau > 0 delivers."""
+
+
+class PreparedBatch(NamedTuple):
+    """A replay batch as tensors, with its TD targets (DDPGAgent.prepare_update)."""
+    states: torch.Tensor
+    actions: torch.Tensor
+    target_q: torch.Tensor
 
 
 class CheckpointError(RuntimeError):
@@ -77,6 +84,7 @@ class DDPGAgent:
         self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
         self.transitions = NStepWriter(self.buffer, params.n_step, params.gamma)
         self.updates = 0
+        self._soft_updates_due = 0
 
     # --- acting ---------------------------------------------------------------------------------------------
 
@@ -107,12 +115,24 @@ class DDPGAgent:
 
     def update(self, batch: Optional[Dict[str, np.ndarray]] = None) -> Dict[str, float]:
         """One gradient step of the critic(s); every policy_delay-th call also one of the actor, then a soft
-        update of the targets (every call with the paper's policy_delay of 1)."""
+        update of the targets (every call with the paper's policy_delay of 1). The three parts below, in turn."""
+        losses = self.learn_from(self.prepare_update(batch))
+        self.update_targets()
+        return losses
+
+    def prepare_update(self, batch: Optional[Dict[str, np.ndarray]] = None) -> PreparedBatch:
+        """Samples a batch (or takes this one) and computes its TD targets. It reads the replay buffer and the
+        target networks, which learn_from() leaves alone: a training loop can prepare the next update's batch while
+        the last one learns (rl_slam.agent.train), its targets then one soft update older."""
         if batch is None:
             batch = self.buffer.sample(self.params.batch_size)
-        states = torch.as_tensor(batch["states"])
-        actions = torch.as_tensor(batch["actions"])
-        target_q = self._target_q(batch)
+        return PreparedBatch(torch.as_tensor(batch["states"]), torch.as_tensor(batch["actions"]),
+                             self._target_q(batch))
+
+    def learn_from(self, prepared: PreparedBatch) -> Dict[str, float]:
+        """The gradient steps of one update on the online networks; the soft update they call for is left to
+        update_targets()."""
+        states, actions, target_q = prepared
         q = self.critic(states, actions)
         critic_loss = nn.functional.mse_loss(q, target_q)
         optimizers = [self.critic_optimizer]
@@ -147,13 +167,19 @@ class DDPGAgent:
         self.actor_optimizer.step()
         for p in self.critic.parameters():
             p.requires_grad_(True)
-
-        with torch.no_grad():
-            torch._foreach_lerp_(self._target_parameters, self._online_parameters, self.params.tau)
-            if self.actor_average is not None:
-                torch._foreach_lerp_(self._average_parameters, self._actor_parameters,
-                                     self.params.policy_average_tau)
+        self._soft_updates_due += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
+
+    def update_targets(self) -> None:
+        """The soft updates of the targets (and of the policy average) that learn_from()'s actor steps called for
+        since the last call."""
+        with torch.no_grad():
+            for _ in range(self._soft_updates_due):
+                torch._foreach_lerp_(self._target_parameters, self._online_parameters, self.params.tau)
+                if self.actor_average is not None:
+                    torch._foreach_lerp_(self._average_parameters, self._actor_parameters,
+                                         self.params.policy_average_tau)
+        self._soft_updates_due = 0
 
     def _pair_parameters(self) -> None:
         """Each online network's parameters beside its target's, for the soft update (load_state_dict copies into

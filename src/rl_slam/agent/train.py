@@ -11,7 +11,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Deque, Dict, List, NamedTuple, Optional
 
-from .ddpg import DDPGAgent, save_atomically
+from .ddpg import DDPGAgent, PreparedBatch, save_atomically
 
 EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
                    "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s", "steps_per_s"]
@@ -45,16 +45,19 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     run that validated in place. A validation that fails is logged and leaves actor.pt as it was. Without
     `validate`, or where no validation succeeded, actor.pt is the policy at the end.
 
-    The DDPG update of each step runs on a worker thread while the environment executes the step's action (the
-    simulator, mapper and reward server of a ROS stack then work on the other core); the update samples the
-    buffer before the new transition is added, so a run is as repeatable as a sequential one."""
+    The DDPG update of each step learns on a worker thread while the environment executes the step's action (the
+    simulator, mapper and reward server of a ROS stack then work on the other core); meanwhile this thread
+    prepares the next update's batch and TD targets (DDPGAgent.prepare_update), so the targets are one soft update
+    (tau) older than a sequential update's. Each update's batch is drawn from the buffer as it was before the
+    step's transition, and in a fixed order with the other random draws, so a run is repeatable."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
-    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates (on the worker, overlapping
-    # the environment) and the worker's CPU seconds in them (less where other work shared its core), waiting for an
-    # update still running when the environment was done, and waiting for a validation (they run beside training).
-    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_wait": 0.0,
-              "validation": 0.0}
+    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates' learning (on the worker,
+    # overlapping the environment) and the worker's CPU seconds in it (less where other work shared its core), in
+    # preparing updates' batches and targets (on this thread, after the environment), waiting for an update still
+    # learning when both were done, and waiting for a validation (they run beside training).
+    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_targets": 0.0,
+              "learner_wait": 0.0, "validation": 0.0}
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
     if resume and checkpoint.exists():
         counters.update(agent.load(checkpoint))
@@ -99,6 +102,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         timing["environment"] += time.perf_counter() - clock
         agent.noise.reset()
         episode_return, steps, info = 0.0, 0, {}
+        prepared: List[PreparedBatch] = []  # the next update's batches
         done = False
         while not done:
             clock = time.perf_counter()
@@ -106,22 +110,15 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
             else:
                 action = agent.act(state, explore=True)
-            now = time.perf_counter()
-            timing["policy"] += now - clock
+            timing["policy"] += time.perf_counter() - clock
             update = None
             if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
-                update = learner.submit(_timed_updates, agent, params.updates_per_step)
+                if not prepared:  # the first update of an episode
+                    prepared = _timed_preparation(agent, params.updates_per_step, timing)
+                update = learner.submit(_timed_learning, agent, prepared)
             clock = time.perf_counter()
             next_state, reward, terminated, truncated, info = env.step(action)
-            now = time.perf_counter()
-            timing["environment"] += now - clock
-            if update is not None:
-                new_losses, busy, busy_cpu = update.result()
-                # With policy_delay > 1 most updates leave the actor alone: keep its last loss, not a NaN.
-                losses.update({k: v for k, v in new_losses.items() if not math.isnan(v)})
-                timing["learner"] += busy
-                timing["learner_cpu"] += busy_cpu
-                timing["learner_wait"] += time.perf_counter() - now
+            timing["environment"] += time.perf_counter() - clock
             agent.transitions.add(state, action, reward, next_state, terminated, truncated)
             state = next_state
             episode_return += reward
@@ -129,6 +126,18 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             counters["env_steps"] += 1
             window_steps += 1
             done = terminated or truncated
+            prepared = []
+            if update is not None:
+                if not done:  # an episode's end drains the pipeline: a checkpoint holds no prepared batch
+                    prepared = _timed_preparation(agent, params.updates_per_step, timing)
+                clock = time.perf_counter()
+                new_losses, busy, busy_cpu = update.result()
+                timing["learner_wait"] += time.perf_counter() - clock
+                agent.update_targets()
+                # With policy_delay > 1 most updates leave the actor alone: keep its last loss, not a NaN.
+                losses.update({k: v for k, v in new_losses.items() if not math.isnan(v)})
+                timing["learner"] += busy
+                timing["learner_cpu"] += busy_cpu
         outcome = int(info["outcome"])
         outcomes.append(outcome)
         counters["episodes"] += 1
@@ -223,10 +232,17 @@ def _record_validation(pending: _PendingValidation, counters: Dict[str, Any], ou
     return waited
 
 
-def _timed_updates(agent: DDPGAgent, count: int):
+def _timed_preparation(agent: DDPGAgent, count: int, timing: Dict[str, float]) -> List[PreparedBatch]:
+    clock = time.perf_counter()
+    prepared = [agent.prepare_update() for _ in range(count)]
+    timing["learner_targets"] += time.perf_counter() - clock
+    return prepared
+
+
+def _timed_learning(agent: DDPGAgent, prepared: List[PreparedBatch]):
     started, started_cpu = time.perf_counter(), time.thread_time()
-    for _ in range(count):
-        losses = agent.update()
+    for batch in prepared:
+        losses = agent.learn_from(batch)
     return losses, time.perf_counter() - started, time.thread_time() - started_cpu
 
 

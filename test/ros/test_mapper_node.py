@@ -173,6 +173,20 @@ class MapperNodeTest(unittest.TestCase):
             publisher.publish(pose)
             self.drive(10, v=0.1, w=0.5)
             self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
+        # A good pose sent after them on the same connection is taken, so they arrived and were ignored, not lost:
+        # 0.5 m beside the robot (standing, so that no scan is integrated there; the filter's particles spread
+        # around the pose given), then back on it.
+        truth = self.get("sim_bridge/ground_truth")
+        for offset, taken in ((0.5, lambda error: error > 0.3), (0.0, lambda error: error < 0.1)):
+            good = PoseWithCovarianceStamped()
+            good.header.frame_id = "map"
+            good.pose.pose.position.x = truth.pose.pose.position.x + offset
+            good.pose.pose.position.y = truth.pose.pose.position.y
+            good.pose.pose.orientation = truth.pose.pose.orientation
+            publisher.publish(good)
+            self.drive(3, v=0.0, w=0.0)
+            error = self.filter_error(self.get("sim_bridge/ground_truth"))
+            self.assertTrue(taken(error), f"filter {error:.2f} m from the truth after a pose {offset} m from it")
 
         set_initial_pose = rospy.ServiceProxy("mapper/set_initial_pose", SetInitialPose)
         for pose, reason in ((in_odom, "it must be in 'map'"), (not_finite, "non-finite")):

@@ -13,7 +13,9 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
+from rl_slam.env.nav_env import goal_polar
 from rl_slam.msg import EpisodeStatus
+from rl_slam.nodes.geometry import planar_pose
 
 
 class DemoDriverNode:
@@ -57,11 +59,8 @@ class DemoDriverNode:
         ranges = np.nan_to_num(np.asarray(scan.ranges), nan=scan.range_max, posinf=scan.range_max,
                                neginf=scan.range_min)
         angles = scan.angle_min + np.arange(len(ranges)) * scan.angle_increment
-        pose = self._odom.pose.pose
-        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
-        dx = self._goal.pose.position.x - pose.position.x
-        dy = self._goal.pose.position.y - pose.position.y
-        bearing = math.atan2(math.sin(math.atan2(dy, dx) - yaw), math.cos(math.atan2(dy, dx) - yaw))
+        goal = self._goal.pose.position
+        _, bearing = goal_polar(planar_pose(self._odom.pose.pose), (goal.x, goal.y))
         # Obstacle points in the robot's frame; "ahead" is the free length of the corridor the body sweeps.
         xs, ys = ranges * np.cos(angles), ranges * np.sin(angles)
         in_corridor = (np.abs(ys) < self.HALF_WIDTH) & (xs > 0.0)

@@ -21,17 +21,12 @@ from nav_msgs.msg import Odometry
 
 from rl_slam.eval.pose_error import PoseErrorLog
 from rl_slam.msg import MapCorrection
-from rl_slam.nodes.geometry import quaternion_yaw
+from rl_slam.nodes.geometry import planar_pose
 from rl_slam.nodes.graph import local_node_pids
 from rl_slam.process_cpu import process_cpu_seconds
 
 SILENCE_S = 5.0
 """The stack counts as ended after this long without a correction."""
-
-
-def _pose(msg: Odometry):
-    pose = msg.pose.pose
-    return pose.position.x, pose.position.y, quaternion_yaw(pose.orientation)
 
 
 def main() -> int:
@@ -51,10 +46,9 @@ def main() -> int:
         print(f"mapper_probe: no CPU time of '{args.mapper}' (pid {pid}) in /proc", file=sys.stderr)
         return 1
     log = PoseErrorLog()
-    rospy.Subscriber("sim_bridge/ground_truth", Odometry, lambda m: log.add_truth(m.header.stamp.to_nsec(), _pose(m)),
-                     queue_size=1000)
-    rospy.Subscriber("odom", Odometry, lambda m: log.add_odometry(m.header.stamp.to_nsec(), _pose(m)),
-                     queue_size=1000)
+    for topic, add in (("sim_bridge/ground_truth", log.add_truth), ("odom", log.add_odometry)):
+        rospy.Subscriber(topic, Odometry, lambda m, add=add: add(m.header.stamp.to_nsec(), planar_pose(m.pose.pose)),
+                         queue_size=1000)
     rospy.Subscriber("mapper/map_correction", MapCorrection,
                      lambda m: log.add_correction(m.header.stamp.to_nsec(),
                                                   (m.map_to_odom.x, m.map_to_odom.y, m.map_to_odom.theta),

@@ -18,7 +18,6 @@ that is what advances the simulation; in realtime mode the bridge's own steps se
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 from dataclasses import dataclass
@@ -37,6 +36,7 @@ from rl_slam.eval.goal_execution import SUCCEEDED, action_to_command, judge_goal
 from rl_slam.eval.runner import load_actor
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import Outcome
 from rl_slam.sim.odometry import Pose2D
@@ -240,14 +240,9 @@ class MoveBaseServerNode:
                 self._arrived.wait(min(remaining, 0.1))
             scan, odom, status = self._latest["scan"], self._latest["odom"], self._latest["status"]
             truth = self._latest["truth"] if use_truth else odom
-        return Observation(stamp=status.header.stamp, ranges=tuple(scan.ranges), odom_pose=_pose(odom),
-                           velocity=(odom.twist.twist.linear.x, odom.twist.twist.angular.z), pose=_pose(truth),
+        return Observation(stamp=status.header.stamp, ranges=tuple(scan.ranges), odom_pose=planar_pose(odom.pose.pose),
+                           velocity=(odom.twist.twist.linear.x, odom.twist.twist.angular.z), pose=planar_pose(truth.pose.pose),
                            pose_msg=truth, status=status)
-
-
-def _pose(msg: Odometry) -> Pose2D:
-    position, orientation = msg.pose.pose.position, msg.pose.pose.orientation
-    return position.x, position.y, 2.0 * math.atan2(orientation.z, orientation.w)
 
 
 def main() -> None:

@@ -19,6 +19,7 @@ from sensor_msgs.msg import LaserScan
 
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.msg import EpisodeStatus, RewardTerms
+from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
 from rl_slam.sim.navigation import Outcome
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
@@ -145,9 +146,7 @@ class RosNavEnv(gymnasium.Env):
     def _observation(self) -> np.ndarray:
         scan, odom, status = self._latest["scan"], self._latest["odom"], self._latest["status"]
         ranges = to_observation(np.asarray(scan.ranges), self.lidar)
-        pose = odom.pose.pose
-        yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
-        distance, bearing = goal_polar((pose.position.x, pose.position.y, yaw), (status.goal.x, status.goal.y))
+        distance, bearing = goal_polar(planar_pose(odom.pose.pose), (status.goal.x, status.goal.y))
         velocity = [odom.twist.twist.linear.x, odom.twist.twist.angular.z]
         return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
 

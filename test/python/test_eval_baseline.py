@@ -22,7 +22,7 @@ from rl_slam.eval.runner import ActorPolicy, BaselinePolicy, evaluate_to_dir, po
 from rl_slam.eval.targets import (TARGETS_DIR, TargetError, TargetList, TargetPair, draw_targets, load_targets,
                                   save_targets, target_sequence, targets_for)
 from rl_slam.sim.episodes import FreeSpaceGrid
-from rl_slam.sim.odometry import OdometryNoise
+from rl_slam.sim.odometry import PERFECT_ODOMETRY
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
 
@@ -268,7 +268,7 @@ def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does(tmp_path):
     assert result.returncode == 0, result.stderr
     assert json.loads((tmp_path / "cli" / "summary.json").read_text())["odometry"] == "perfect"
     world = load_world("Env-1")
-    env = NavEnv(world, odometry_noise=OdometryNoise(0.0, 0.0, 0.0))
+    env = NavEnv(world, odometry_noise=PERFECT_ODOMETRY)
     try:
         evaluate_to_dir(env, ActorPolicy(agent), targets_for(world, ROSBOT).first(3), tmp_path / "core")
     finally:

@@ -65,6 +65,12 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(summary["validated"], summary["validations"][0])
         self.assertFalse((output_dir / "validation_queue").exists())  # the validator's folder, removed at the end
         self.assertEqual(summary["eval"]["policy"], summary["eval_last"]["policy"])
+        # actor.pt again, without odometry drift: the same network, its own episodes.
+        self.assertEqual(summary["eval_perfect_odometry"]["policy"], summary["eval"]["policy"])
+        self.assertEqual(summary["eval_perfect_odometry"]["episodes"], 3)
+        self.assertEqual((summary["eval"]["odometry"], summary["eval_perfect_odometry"]["odometry"]),
+                         ("drifting", "perfect"))
+        self.assertTrue((output_dir / "eval_perfect_odometry" / "episodes.csv").is_file())
         self.assertTrue((output_dir / "eval" / "episodes.csv").is_file())
         self.assertEqual(summary["episodes"], 3)
         self.assertEqual(summary["stopped_by"], "episodes")  # before the default step and time budgets

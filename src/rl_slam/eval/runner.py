@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
-from dataclasses import dataclass, replace
+from dataclasses import astuple, dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -149,13 +149,15 @@ def run_episodes(env: Any, policy: Any, targets: TargetList, max_actions: int = 
 def evaluate_to_dir(env: Any, policy: Any, targets: TargetList, out_dir: Union[str, Path],
                     max_actions: int = 300, seed: int = 0) -> Dict[str, Any]:
     """run_episodes, then out_dir/episodes.csv (one row per episode) and out_dir/summary.json (summarise() plus the
-    world, the number of actions allowed, the seed and the policy's fingerprint, if it has one); returns the
-    summary."""
+    world, the number of actions allowed, the seed, the odometry (`perfect` or `drifting`) and the policy's
+    fingerprint, if it has one); returns the summary."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     records = run_episodes(env, policy, targets, max_actions, seed)
     write_episodes_csv(out_dir / "episodes.csv", records)
-    summary = {**summarise(records), "world": targets.world, "max_actions": max_actions, "seed": seed}
+    drifts = any(astuple(env.simulator.odometry.noise))
+    summary = {**summarise(records), "world": targets.world, "max_actions": max_actions, "seed": seed,
+               "odometry": "drifting" if drifts else "perfect"}
     if hasattr(policy, "fingerprint"):
         summary["policy"] = policy.fingerprint()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")

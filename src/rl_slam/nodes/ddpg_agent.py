@@ -1,6 +1,6 @@
 """ddpg_agent_node: trains the DDPG agent on the ROS stack (RosNavEnv), validating its policy map-less on the way,
-then evaluates the delivered and the last policy map-less and writes OUTPUT_DIR/{episodes.csv, validations.csv,
-checkpoint.pt, actor.pt, actor_last.pt, summary.json, *.png}."""
+then evaluates the delivered and the last policy map-less (the delivered one also without odometry drift) and writes
+OUTPUT_DIR/{episodes.csv, validations.csv, checkpoint.pt, actor.pt, actor_last.pt, summary.json, *.png}."""
 
 from __future__ import annotations
 
@@ -30,6 +30,7 @@ from rl_slam.process_cpu import CpuMeter
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
 
@@ -144,11 +145,16 @@ def main() -> None:
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 
-    eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
-                      seed=p.eval_seed)
-    evaluations = {name: evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
-                                         targets, output_dir / name, p.eval_max_steps, p.eval_seed)
-                   for name, actor in (("eval", "actor.pt"), ("eval_last", "actor_last.pt"))}
+    # eval_perfect_odometry is the paper's condition (PERFECT_ODOMETRY); eval, with drift, what a real robot meets.
+    evaluations = {}
+    for name, actor, odometry_noise in (("eval", "actor.pt", OdometryNoise()),
+                                        ("eval_last", "actor_last.pt", OdometryNoise()),
+                                        ("eval_perfect_odometry", "actor.pt", PERFECT_ODOMETRY)):
+        eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
+                          odometry_noise=odometry_noise, seed=p.eval_seed)
+        evaluations[name] = evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
+                                            targets, output_dir / name, p.eval_max_steps, p.eval_seed)
+        eval_env.close()
     evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],
@@ -166,9 +172,10 @@ def main() -> None:
     actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])
                if evaluation["actions_mean"] is not None else "no success")
     rospy.loginfo("ddpg_agent: done in %.0f s, %d steps (%.0f steps/s), stopped by its %s budget; evaluation: "
-                  "success %.0f %%, %s; %s", summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
-                  counters["stopped_by"].replace("_", " "),
-                  100 * evaluation["success_ratio"], actions, output_dir / "summary.json")
+                  "success %.0f %%, %s; without odometry drift (the paper's condition) %.0f %%; %s",
+                  summary["wall_time_s"], counters["env_steps"], summary["steps_per_s"],
+                  counters["stopped_by"].replace("_", " "), 100 * evaluation["success_ratio"], actions,
+                  100 * evaluations["eval_perfect_odometry"]["success_ratio"], output_dir / "summary.json")
     rospy.loginfo("ddpg_agent: CPU seconds while training (%d cores x %.0f s): %s", os.cpu_count(),
                   summary["wall_time_s"], ", ".join("%s %.0f" % item for item in
                                                     sorted(cpu_s.items(), key=lambda item: -item[1])))

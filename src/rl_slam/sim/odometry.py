@@ -27,6 +27,11 @@ class OdometryNoise:
     """Systematic relative error of the rotation (track width miscalibration of a skid-steer base)."""
 
 
+PERFECT_ODOMETRY = OdometryNoise(0.0, 0.0, 0.0)
+"""Odometry that does not drift: the paper's. Its Husarion robot ran in Gazebo with gazebo_ros_skid_steer_drive,
+which publishes the model's true world pose as odometry."""
+
+
 def compose(a: Pose2D, b: Pose2D) -> Pose2D:
     """a (+) b: pose b, expressed in frame a, into a's parent frame."""
     c, s = math.cos(a[2]), math.sin(a[2])

@@ -60,6 +60,8 @@ def fake_reproduction(tmp_path):
         for world, (standard, shaped) in zip(WORLDS, [(6, 9), (5, 8), (2, 7 + seed)]):
             write_evaluation(tmp_path / "eval" / f"standard-seed{seed}" / world, standard + seed)
             write_evaluation(tmp_path / "eval" / f"shaped-seed{seed}" / world, shaped)
+            write_evaluation(tmp_path / "eval_perfect_odometry" / f"shaped-seed{seed}" / world, shaped + 1)
+            write_evaluation(tmp_path / "eval_perfect_odometry" / f"standard-seed{seed}" / world, standard)
     write_training_log(tmp_path / "train" / "shaped-seed7" / "episodes.csv", [0.0] * 120)  # not in "seeds"
     for world in WORLDS:
         write_evaluation(tmp_path / "eval" / "baseline" / world, 10)
@@ -91,10 +93,13 @@ def test_report_has_every_table_and_figure(fake_reproduction):
     for heading in ("Table 1: success ratio", "Table 2: actions to the goal", "convergence and collisions",
                     "Reward landscape", "Worlds", "Trajectories on a target sequence", "## Run"):
         assert heading in report
-    assert "| Env-3 | RL & SLAM (shaped reward) | **75.0% ± 5.0%** | 70%, 80% | 76% |" in report
+    assert ("| Env-3 | RL & SLAM (shaped reward) | **75.0% ± 5.0%** | 70%, 80% | **85.0% ± 5.0%** (80%, 90%) "
+            "| 76% |") in report
     assert "| Env-1 | baseline (A* + DWA, known map) | **100.0% ± 0.0%** | 100%, 100% |" not in report  # one run
-    assert "| Env-1 | baseline (A* + DWA, known map) | **100%** | 1 run | 73% |" in report
+    assert "| Env-1 | baseline (A* + DWA, known map) | **100%** | 1 run | reads the true pose | 73% |" in report
     assert "Env-3: shaped 70%–80%, standard 20%–30%: no overlap." in report
+    without_drift = report[report.index("Without odometry drift:"):]
+    assert "Env-1: shaped 100%–100%, standard 60%–60%: no overlap." in without_drift
     assert "seed 7" not in report and "seeds 0, 1 (shaped)" in report  # a stopped run outside the seeds is left out
     assert "`ddpg_td3.yaml` (differing from the paper's in tau 0.005 (paper: 0.001))" in report
     assert "reached 5 of 5 goals" in report and "reproduce command: training 1 h 00 min" in report
@@ -120,6 +125,10 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
     for name in ("standard-seed0", "shaped-seed0", "baseline"):
         assert json.loads((tmp_path / "eval" / name / "Env-2" / "summary.json").read_text())["episodes"] == 2
         assert (tmp_path / "sequence" / name / "sequence.json").is_file()
+    for name in ("standard-seed0", "shaped-seed0"):  # the baseline reads the true pose: no second evaluation
+        without_drift = json.loads((tmp_path / "eval_perfect_odometry" / name / "Env-2" / "summary.json").read_text())
+        assert (without_drift["episodes"], without_drift["odometry"]) == (2, "perfect")
+    assert not (tmp_path / "eval_perfect_odometry" / "baseline").exists()
     assert json.loads((tmp_path / "eval" / "baseline" / "Env-2" / "summary.json").read_text())["success_ratio"] > 0
 
     lines.clear()
@@ -138,7 +147,7 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
     lines.clear()
     run_reproduction(tmp_path, settings, "test", log=lines.append)
     assert [line.split(":")[1].strip() for line in lines if "evaluation" in line or "sequence in" in line] == \
-        ["evaluation 2/3", "sequence in Env-3"]
+        ["evaluation 3/5", "sequence in Env-3"]
     assert json.loads(stale.read_text())["policy"] == fingerprint
     assert json.loads(unrecorded.read_text())["policy"].startswith("baseline sha256:")
 

@@ -6,6 +6,7 @@ Folder layout (written by rl_slam.eval.reproduction):
     train/<reward>-seed<k>/episodes.csv    training log of each run (rl_slam.agent.train columns)
     eval/<approach>/<world>/summary.json   evaluation on the world's target list (approach: <reward>-seed<k>, baseline)
     eval/<approach>/<world>/episodes.csv
+    eval_perfect_odometry/<reward>-seed<k>/<world>/...   the same without odometry drift (RL policies only)
     sequence/<approach>/sequence.csv       the target sequence driven in the sequence world
     figures/*.png, report.md               written here
 """
@@ -41,6 +42,11 @@ CONVERGENCE_LEVEL = 0.5
 """Convergence = the first training episode whose success rate over the last 100 episodes reaches this level; its
 environment steps are the run's steps to converge (the same definition for both rewards)."""
 RUN_NAME = re.compile(r"^(standard|shaped)-seed(\d+)$")
+DRIFTING_DIR = "eval"
+"""Evaluations with the simulator's drifting wheel odometry, where the policy's goal comes from (a real robot's)."""
+PERFECT_ODOMETRY_DIR = "eval_perfect_odometry"
+"""The RL policies' evaluations without odometry drift: the paper's condition (its Gazebo odometry was the true
+pose). The baseline reads the true pose: it has only the one evaluation, in DRIFTING_DIR."""
 
 
 def run_name(reward: str, seed: int) -> str:
@@ -71,6 +77,10 @@ def _mean_std(values: Sequence[float]) -> Tuple[float, float]:
     return float(array.mean()), float(array.std())
 
 
+Evaluations = Dict[str, Dict[str, List[Tuple[Optional[int], Dict[str, Any]]]]]
+"""approach -> world -> [(seed, or None for the baseline, summary.json)]"""
+
+
 class ReproductionResults:
     """Everything in a reproduction folder, grouped by approach, world and seed."""
 
@@ -88,45 +98,64 @@ class ReproductionResults:
             match = RUN_NAME.match(path.parent.name)
             if match and (wanted is None or int(match.group(2)) in wanted):
                 self.training[match.group(1)][int(match.group(2))] = read_training(path)
-        # evaluation[approach][world] -> list of (seed or None, summary)
-        self.evaluation: Dict[str, Dict[str, List[Tuple[Optional[int], Dict[str, Any]]]]] = {
-            a: {} for a in REWARDS + (BASELINE,)}
-        self.episodes: Dict[Tuple[str, str], List[Dict[str, str]]] = {}
-        for path in sorted((self.root / "eval").glob("*/*/summary.json")):
-            approach, world = path.parent.parent.name, path.parent.name
-            match = RUN_NAME.match(approach)
-            key, seed = (match.group(1), int(match.group(2))) if match else (approach, None)
-            if key not in self.evaluation:
-                continue
-            self.evaluation[key].setdefault(world, []).append((seed, json.loads(path.read_text())))
-            with (path.parent / "episodes.csv").open() as stream:
-                self.episodes.setdefault((key, world), []).extend(csv.DictReader(stream))
+        self.evaluation, self.episodes = self._read_evaluations(DRIFTING_DIR)
+        self.perfect_odometry, _ = self._read_evaluations(PERFECT_ODOMETRY_DIR)
         self.worlds: List[str] = list(self.settings.get("worlds", sorted(
             {w for per_world in self.evaluation.values() for w in per_world})))
 
     def seeds(self, reward: str) -> List[int]:
         return sorted(self.training[reward])
 
+    def _read_evaluations(self, folder: str) -> Tuple[Evaluations, Dict[Tuple[str, str], List[Dict[str, str]]]]:
+        """The summaries under root/folder as evaluation[approach][world] -> [(seed or None, summary)], and every
+        episode row per (approach, world)."""
+        evaluation: Evaluations = {a: {} for a in REWARDS + (BASELINE,)}
+        episodes: Dict[Tuple[str, str], List[Dict[str, str]]] = {}
+        for path in sorted((self.root / folder).glob("*/*/summary.json")):
+            approach, world = path.parent.parent.name, path.parent.name
+            match = RUN_NAME.match(approach)
+            key, seed = (match.group(1), int(match.group(2))) if match else (approach, None)
+            if key not in evaluation:
+                continue
+            evaluation[key].setdefault(world, []).append((seed, json.loads(path.read_text())))
+            with (path.parent / "episodes.csv").open() as stream:
+                episodes.setdefault((key, world), []).extend(csv.DictReader(stream))
+        return evaluation, episodes
+
 
 # --- tables ------------------------------------------------------------------------------------------------------
 
 
+def _success_ratios(evaluation: Evaluations, approach: str, world: str) -> List[float]:
+    """Success ratios in seed order (the baseline's single run: one)."""
+    entries = sorted(evaluation[approach].get(world, []), key=lambda e: (e[0] is None, e[0]))
+    return [s["success_ratio"] for _, s in entries]
+
+
 def success_table(results: ReproductionResults) -> List[str]:
-    lines = ["| world | approach | ours: success (mean ± std over seeds) | per seed | paper |",
-             "| --- | --- | --- | --- | --- |"]
+    lines = ["| world | approach | ours: success (mean ± std over seeds) | per seed | ours without odometry drift "
+             "(the paper's condition), per seed | paper |", "| --- | --- | --- | --- | --- | --- |"]
     for world in results.worlds:
         for approach in REWARDS + (BASELINE,):
-            entries = sorted(results.evaluation[approach].get(world, []), key=lambda e: (e[0] is None, e[0]))
+            ratios = _success_ratios(results.evaluation, approach, world)
             paper = PAPER_RESULTS.get(world, {}).get(approach)
             paper_text = f"{paper[0]:.0%}" if paper else "–"
-            if not entries:
-                lines.append(f"| {world} | {LABELS[approach]} | not evaluated | | {paper_text} |")
+            perfect = _success_ratios(results.perfect_odometry, approach, world)
+            if approach == BASELINE:
+                perfect_text = "reads the true pose"
+            elif perfect:
+                mean, std = _mean_std(perfect)
+                perfect_text = (f"**{mean:.1%} ± {std:.1%}** ({', '.join(f'{r:.0%}' for r in perfect)})"
+                                if len(perfect) > 1 else f"**{mean:.0%}**")
+            else:
+                perfect_text = "not evaluated"
+            if not ratios:
+                lines.append(f"| {world} | {LABELS[approach]} | not evaluated | | {perfect_text} | {paper_text} |")
                 continue
-            ratios = [s["success_ratio"] for _, s in entries]
             mean, std = _mean_std(ratios)
             ours = f"**{mean:.1%} ± {std:.1%}**" if len(ratios) > 1 else f"**{mean:.0%}**"
             per_seed = ", ".join(f"{r:.0%}" for r in ratios) if len(ratios) > 1 else "1 run"
-            lines.append(f"| {world} | {LABELS[approach]} | {ours} | {per_seed} | {paper_text} |")
+            lines.append(f"| {world} | {LABELS[approach]} | {ours} | {per_seed} | {perfect_text} | {paper_text} |")
     return lines
 
 
@@ -177,12 +206,12 @@ def convergence_lines(results: ReproductionResults) -> List[str]:
     return lines
 
 
-def spread_lines(results: ReproductionResults) -> List[str]:
+def spread_lines(results: ReproductionResults, evaluation: Evaluations) -> List[str]:
     """Whether the shaped reward's seed spread lies above the standard one's, world by world."""
     lines = []
     for world in results.worlds:
-        shaped = [s["success_ratio"] for _, s in results.evaluation["shaped"].get(world, [])]
-        standard = [s["success_ratio"] for _, s in results.evaluation["standard"].get(world, [])]
+        shaped = _success_ratios(evaluation, "shaped", world)
+        standard = _success_ratios(evaluation, "standard", world)
         if not shaped or not standard:
             continue
         if len(shaped) < 2 or len(standard) < 2:
@@ -245,12 +274,16 @@ def _results_bar_plot(results: ReproductionResults, path: Path) -> Path:
     for i, approach in enumerate(approaches):
         for j, world in enumerate(results.worlds):
             x = j + (i - 1) * 2 * width
-            ratios = [s["success_ratio"] for _, s in results.evaluation[approach].get(world, [])]
+            ratios = _success_ratios(results.evaluation, approach, world)
             if ratios:
                 mean = float(np.mean(ratios))
                 ax.bar(x - width / 2, mean, width, color=COLOURS[approach],
                        yerr=[[mean - min(ratios)], [max(ratios) - mean]] if len(ratios) > 1 else None,
                        capsize=2, label=f"{LABELS[approach]} (ours)" if j == 0 else None)
+            perfect = _success_ratios(results.perfect_odometry, approach, world)
+            if perfect:
+                ax.plot(x - width / 2, np.mean(perfect), marker="D", markersize=4, color="black", ls="none",
+                        label="ours without odometry drift" if i == 0 and j == 0 else None)
             paper = PAPER_RESULTS.get(world, {}).get(approach)
             if paper:
                 ax.bar(x + width / 2, paper[0], width, color="white", edgecolor=COLOURS[approach], hatch="///",
@@ -319,7 +352,8 @@ def machine_lines() -> List[str]:
                                 capture_output=True, text=True, timeout=10).stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         commit = "unknown"
-    return [f"- machine: {cpu}; {system}",
+    # The report may be rebuilt (--report-only) elsewhere than the training ran: this is the writer's machine.
+    return [f"- machine that wrote this report: {cpu}; {system}",
             "- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()) + f"; rl_slam commit {commit}"]
 
 
@@ -371,6 +405,7 @@ def write_report(root: Path) -> Path:
                                                     figures / f"trajectories_{sequence_world}.png")
 
     seeds = {reward: results.seeds(reward) for reward in REWARDS}
+    perfect_spreads = spread_lines(results, results.perfect_odometry)
     stages = settings.get("stage_wall_time_s", {})
     lines = [f"# Reproduction of Botteghi et al., {settings.get('created', '')}", "",
              f"Made by `{settings.get('command', 'rosrun rl_slam reproduce')}`.", "",
@@ -380,10 +415,15 @@ def write_report(root: Path) -> Path:
              f"`{Path(settings.get('config', '?')).name}` ({_ddpg_changes(settings.get('ddpg', {}))}), "
              "the ROS-free environment with the ground-truth map (P = 1). Evaluation: map-less, on each world's "
              f"fixed list of {settings.get('eval_episodes', 100)} targets, at most {settings.get('max_actions', 300)} "
-             "actions, success = goal reached without a collision. The paper's numbers are its single runs.", "",
+             "actions, success = goal reached without a collision; each policy with the simulator's drifting wheel "
+             "odometry (the goal it sees comes from it), and without drift, the paper's condition (its Husarion "
+             "robot ran in Gazebo, whose skid-steer plugin publishes the true pose as odometry); the baseline reads "
+             "the true pose. The paper's numbers are its single runs.", "",
              "## Table 1: success ratio", "", *success_table(results), "",
              "![success by world](figures/success_by_world.png)", "",
-             "Seed spreads, shaped against standard:", "", *(spread_lines(results) or ["- no spread to compare"]), "",
+             "Seed spreads, shaped against standard:", "",
+             *(spread_lines(results, results.evaluation) or ["- no spread to compare"]), "",
+             *(["Without odometry drift:", "", *perfect_spreads, ""] if perfect_spreads else []),
              "## Table 2: actions to the goal", "", *actions_table(results), "",
              "## Training: convergence and collisions", "", *convergence_lines(results), "",
              "![collision ratio](figures/collision_ratio.png)", "", "![success rate](figures/success_rate.png)", "",

@@ -22,7 +22,7 @@ from rl_slam.agent.ddpg import configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.package_paths import shipped_dir
 
-from .report import BASELINE, REWARDS, run_name, write_report
+from .report import BASELINE, DRIFTING_DIR, PERFECT_ODOMETRY_DIR, REWARDS, run_name, write_report
 
 DEFAULT_CONFIG = shipped_dir("config") / "ddpg_td3.yaml"
 PROGRESS_PERIOD_S = 60.0
@@ -211,35 +211,41 @@ def _policies(root: Path, settings: ReproductionSettings) -> List[Tuple[str, Cal
     return policies
 
 
-def _eval_env(settings: ReproductionSettings, world_name: str):
+def _eval_env(settings: ReproductionSettings, world_name: str, perfect_odometry: bool = False):
     from rl_slam.env.nav_env import NavEnv
     from rl_slam.sim.navigation import EpisodeParams
+    from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
     from rl_slam.sim.robot import ROSBOT
     from rl_slam.sim.world import load_world
 
-    return NavEnv(load_world(world_name), ROSBOT, episode=EpisodeParams(max_steps=settings.max_actions), seed=0)
+    return NavEnv(load_world(world_name), ROSBOT, episode=EpisodeParams(max_steps=settings.max_actions),
+                  odometry_noise=PERFECT_ODOMETRY if perfect_odometry else OdometryNoise(), seed=0)
 
 
 def _evaluate_all(root: Path, settings: ReproductionSettings, log: Callable[[str], None]) -> None:
+    """Every policy on every world, the RL policies also without odometry drift (the baseline reads the true
+    pose, so its odometry does not matter)."""
     from rl_slam.sim.robot import ROSBOT
 
     from .runner import evaluate_to_dir
     from .targets import targets_for
 
-    jobs = [(name, make, world) for name, make in _policies(root, settings) for world in settings.worlds]
-    for number, (name, make_policy, world_name) in enumerate(jobs, start=1):
-        out = root / "eval" / name / world_name
+    jobs = [(folder, name, make, world) for name, make in _policies(root, settings) for world in settings.worlds
+            for folder in (DRIFTING_DIR, PERFECT_ODOMETRY_DIR) if name != BASELINE or folder == DRIFTING_DIR]
+    for number, (folder, name, make_policy, world_name) in enumerate(jobs, start=1):
+        out = root / folder / name / world_name
         policy = make_policy()
         if _recorded_policy(out / "summary.json") == policy.fingerprint():
             continue
-        env = _eval_env(settings, world_name)
+        perfect_odometry = folder == PERFECT_ODOMETRY_DIR
+        env = _eval_env(settings, world_name, perfect_odometry)
         targets = targets_for(env.simulator.world, ROSBOT)
         targets = targets.first(settings.eval_episodes)
         summary = evaluate_to_dir(env, policy, targets, out, settings.max_actions, seed=0)
         env.close()
-        log(f"reproduce: evaluation {number}/{len(jobs)}: {name} on {world_name}: "
-            f"success {summary['success_ratio']:.0%}, {summary['collisions']} collisions, "
-            f"{summary['timeouts']} time-outs")
+        log(f"reproduce: evaluation {number}/{len(jobs)}: {name} on {world_name}"
+            f"{' without odometry drift' if perfect_odometry else ''}: success {summary['success_ratio']:.0%}, "
+            f"{summary['collisions']} collisions, {summary['timeouts']} time-outs")
 
 
 def _drive_sequences(root: Path, settings: ReproductionSettings, log: Callable[[str], None]) -> None:

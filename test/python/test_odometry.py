@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from rl_slam.sim.odometry import OdometryNoise, WheelOdometry, compose, relative
+from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise, WheelOdometry, compose, relative
 
 
 def drive(odometry, true_poses):
@@ -19,8 +19,12 @@ def straight_line(length, step=0.025):
 
 def test_noise_free_odometry_is_exact():
     circle = [(math.cos(a), math.sin(a), a + math.pi / 2) for a in np.linspace(0, 2 * math.pi, 200)]
-    pose = drive(WheelOdometry(OdometryNoise(0.0, 0.0, 0.0), np.random.default_rng(0)), circle)
+    pose = drive(WheelOdometry(PERFECT_ODOMETRY, np.random.default_rng(0)), circle)
     assert pose == pytest.approx((1.0, 0.0, math.pi / 2), abs=1e-9)
+    assert PERFECT_ODOMETRY.label == "perfect"
+    # Any noise term, random or systematic, makes it drift.
+    assert OdometryNoise().label == "drifting"
+    assert OdometryNoise(0.0, 0.0, 0.0, rotation_scale_error=0.01).label == "drifting"
 
 
 def test_drift_statistics_match_the_noise_model():

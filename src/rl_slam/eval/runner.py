@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
-from dataclasses import astuple, dataclass, replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -155,9 +155,8 @@ def evaluate_to_dir(env: Any, policy: Any, targets: TargetList, out_dir: Union[s
     out_dir.mkdir(parents=True, exist_ok=True)
     records = run_episodes(env, policy, targets, max_actions, seed)
     write_episodes_csv(out_dir / "episodes.csv", records)
-    drifts = any(astuple(env.simulator.odometry.noise))
     summary = {**summarise(records), "world": targets.world, "max_actions": max_actions, "seed": seed,
-               "odometry": "drifting" if drifts else "perfect"}
+               "odometry": env.simulator.odometry.noise.label}
     if hasattr(policy, "fingerprint"):
         summary["policy"] = policy.fingerprint()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")

@@ -14,7 +14,6 @@ bridge published none).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import threading
 import time
@@ -213,8 +212,7 @@ def write_results(output_dir: Path, records: List[EpisodeRecord], extra: Dict[st
 
 def _bridge_odometry() -> str:
     """perfect or drifting, as `rosrun rl_slam evaluate` records it: from the bridge's ~odometry parameters."""
-    noise = ros_params.load(OdometryNoise, "sim_bridge/odometry")
-    return "drifting" if any(dataclasses.astuple(noise)) else "perfect"
+    return ros_params.load(OdometryNoise, "sim_bridge/odometry").label
 
 
 def main() -> None:

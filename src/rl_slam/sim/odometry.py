@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from typing import Tuple
 
 import numpy as np
@@ -25,6 +25,11 @@ class OdometryNoise:
     """Systematic relative error of the distance (e.g. 0.01 for wheels 1 % larger than calibrated)."""
     rotation_scale_error: float = 0.0
     """Systematic relative error of the rotation (track width miscalibration of a skid-steer base)."""
+
+    @property
+    def label(self) -> str:
+        """`perfect` or `drifting`, as evaluation summaries record the odometry a policy had."""
+        return "drifting" if any(astuple(self)) else "perfect"
 
 
 PERFECT_ODOMETRY = OdometryNoise(0.0, 0.0, 0.0)

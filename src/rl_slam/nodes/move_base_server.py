@@ -240,9 +240,10 @@ class MoveBaseServerNode:
                 self._arrived.wait(min(remaining, 0.1))
             scan, odom, status = self._latest["scan"], self._latest["odom"], self._latest["status"]
             truth = self._latest["truth"] if use_truth else odom
-        return Observation(stamp=status.header.stamp, ranges=tuple(scan.ranges), odom_pose=planar_pose(odom.pose.pose),
-                           velocity=(odom.twist.twist.linear.x, odom.twist.twist.angular.z), pose=planar_pose(truth.pose.pose),
-                           pose_msg=truth, status=status)
+        return Observation(stamp=status.header.stamp, ranges=tuple(scan.ranges),
+                           odom_pose=planar_pose(odom.pose.pose),
+                           velocity=(odom.twist.twist.linear.x, odom.twist.twist.angular.z),
+                           pose=planar_pose(truth.pose.pose), pose_msg=truth, status=status)
 
 
 def main() -> None:

@@ -43,6 +43,7 @@ add_library(rl_slam_core
   src/core/carmen_log.cc
   src/core/grid_map.cc
   src/core/map_io.cc
+  src/core/map_posterior.cc
   src/core/mapper_options.cc
   src/core/motion_model.cc
   src/core/parallel_executor.cc
@@ -55,6 +56,11 @@ add_library(rl_slam_core
 target_include_directories(rl_slam_core PUBLIC include)
 target_link_libraries(rl_slam_core PUBLIC Eigen3::Eigen Threads::Threads)
 target_compile_options(rl_slam_core PRIVATE -Wall -Wextra)
+
+# The core behind a C interface, loaded by the ROS-free Python environment (rl_slam.env.rbpf_map) through ctypes.
+add_library(rl_slam_mapper_c SHARED src/core/mapper_c.cc)
+target_link_libraries(rl_slam_mapper_c PRIVATE rl_slam_core)
+target_compile_options(rl_slam_mapper_c PRIVATE -Wall -Wextra)
 
 add_executable(relations_error src/core/relations_error_main.cc)
 target_link_libraries(relations_error PRIVATE rl_slam_core)
@@ -75,7 +81,7 @@ add_executable(mapper_node src/mapper_node.cc)
 target_link_libraries(mapper_node PRIVATE rl_slam_ros)
 
 install(TARGETS mapper_node rbpf_offline relations_error RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS rl_slam_core rl_slam_ros
+install(TARGETS rl_slam_core rl_slam_mapper_c rl_slam_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 

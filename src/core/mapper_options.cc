@@ -1,6 +1,8 @@
 #include "rl_slam/core/mapper_options.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -18,7 +20,69 @@ void Require(bool condition, const char* field, const char* requirement, T value
 
 bool IsFinite(double value) { return std::isfinite(value); }
 
+struct OptionSetter {
+  NamedOption option;
+  void (*set)(MapperOptions&, double);
+};
+
+int AsInt(double value) { return static_cast<int>(value); }
+
+const std::vector<OptionSetter>& OptionSetters() {
+  static const std::vector<OptionSetter> setters = {
+      {{"particles", true}, [](MapperOptions& o, double v) { o.num_particles = AsInt(v); }},
+      {{"seed", true}, [](MapperOptions& o, double v) { o.seed = static_cast<uint64_t>(v); }},
+      {{"num_threads", true}, [](MapperOptions& o, double v) { o.num_threads = AsInt(v); }},
+      {{"delta", false}, [](MapperOptions& o, double v) { o.grid.resolution_meters = v; }},
+      {{"occ_thresh", false}, [](MapperOptions& o, double v) { o.grid.occupied_probability = v; }},
+      {{"minRange", false}, [](MapperOptions& o, double v) { o.min_range_meters = v; }},
+      {{"maxRange", false}, [](MapperOptions& o, double v) { o.max_range_meters = v; }},
+      {{"maxUrange", false}, [](MapperOptions& o, double v) { o.max_usable_range_meters = v; }},
+      {{"sigma", false}, [](MapperOptions& o, double v) { o.matcher.score_sigma = v; }},
+      {{"kernelSize", true}, [](MapperOptions& o, double v) { o.matcher.kernel_size = AsInt(v); }},
+      {{"lstep", false}, [](MapperOptions& o, double v) { o.matcher.linear_step_meters = v; }},
+      {{"astep", false}, [](MapperOptions& o, double v) { o.matcher.angular_step_radians = v; }},
+      {{"iterations", true}, [](MapperOptions& o, double v) { o.matcher.iterations = AsInt(v); }},
+      {{"lsigma", false}, [](MapperOptions& o, double v) { o.matcher.likelihood_sigma = v; }},
+      {{"ogain", false}, [](MapperOptions& o, double v) { o.observation_gain = v; }},
+      {{"lskip", true}, [](MapperOptions& o, double v) { o.matcher.beam_skip = AsInt(v); }},
+      {{"minimumScore", false}, [](MapperOptions& o, double v) { o.matcher.minimum_score = v; }},
+      {{"srr", false}, [](MapperOptions& o, double v) { o.motion.srr = v; }},
+      {{"srt", false}, [](MapperOptions& o, double v) { o.motion.srt = v; }},
+      {{"str", false}, [](MapperOptions& o, double v) { o.motion.str = v; }},
+      {{"stt", false}, [](MapperOptions& o, double v) { o.motion.stt = v; }},
+      {{"linearUpdate", false}, [](MapperOptions& o, double v) { o.linear_update_meters = v; }},
+      {{"angularUpdate", false}, [](MapperOptions& o, double v) { o.angular_update_radians = v; }},
+      {{"temporalUpdate", false}, [](MapperOptions& o, double v) { o.temporal_update_seconds = v; }},
+      {{"resampleThreshold", false}, [](MapperOptions& o, double v) { o.resample_threshold = v; }},
+      {{"backward_time_reset", false}, [](MapperOptions& o, double v) { o.backward_time_reset_seconds = v; }},
+  };
+  return setters;
+}
+
 }  // namespace
+
+const std::vector<NamedOption>& NamedOptions() {
+  static const std::vector<NamedOption> options = [] {
+    std::vector<NamedOption> named;
+    for (const OptionSetter& setter : OptionSetters()) named.push_back(setter.option);
+    return named;
+  }();
+  return options;
+}
+
+void SetNamedOption(const std::string& name, double value, MapperOptions* options) {
+  const std::vector<OptionSetter>& setters = OptionSetters();
+  const auto setter = std::find_if(setters.begin(), setters.end(),
+                                   [&name](const OptionSetter& s) { return name == s.option.name; });
+  if (setter == setters.end()) throw std::invalid_argument("unknown mapper option '" + name + "'");
+  Require(IsFinite(value), name.c_str(), "finite", value);
+  if (setter->option.is_integer) {
+    Require(value == std::floor(value) && std::abs(value) <= std::numeric_limits<int>::max(), name.c_str(),
+            "an integer", value);
+    if (name == "seed") Require(value >= 0.0, "seed", ">= 0", value);
+  }
+  setter->set(*options, value);
+}
 
 void GridOptions::Validate() const {
   Require(IsFinite(resolution_meters) && resolution_meters > 0.0, "resolution_meters",

@@ -1,8 +1,6 @@
 #include "mapper_ros.h"
 
-#include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -23,21 +21,6 @@ constexpr double kWarnPeriodSeconds = 5.0;
 // wait, not a tf2_ros::MessageFilter: a filter can hold a scan until the next transform arrives, which never comes
 // while a lockstep simulator waits for this scan's result.
 constexpr double kTransformWaitSeconds = 1.0;
-
-std::vector<int64_t> OccupiedKeys(const core::DenseGrid& grid) {
-  std::vector<int64_t> keys;
-  const int64_t col0 = std::lround(grid.origin_x_meters / grid.resolution_meters);
-  const int64_t row0 = std::lround(grid.origin_y_meters / grid.resolution_meters);
-  for (int row = 0; row < grid.height; ++row) {
-    for (int col = 0; col < grid.width; ++col) {
-      if (grid.occupancy[static_cast<size_t>(row) * grid.width + col] == 100) {
-        keys.push_back(((row0 + row) << 32) ^ ((col0 + col) & 0xffffffff));
-      }
-    }
-  }
-  std::sort(keys.begin(), keys.end());
-  return keys;
-}
 
 }  // namespace
 
@@ -163,7 +146,7 @@ void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
              mapper_options_.backward_time_reset_seconds);
     map_published_ = false;
     posterior_sequence_ = 0;
-    published_occupied_.clear();
+    posterior_filter_.Reset();
   } else if (!core::IsIntegrated(status) && status != core::AddScanStatus::kBelowUpdateThresholds) {
     ROS_WARN_THROTTLE(kWarnPeriodSeconds, "mapper_node: scan not used: %s", core::ToString(status));
   }
@@ -211,15 +194,8 @@ void MapperRos::PublishMap(const core::DenseGrid& grid, const ros::Time& stamp) 
 
 void MapperRos::PublishPosteriorIfChanged(const core::DenseGrid& grid, const core::MapperStats& stats,
                                           const ros::Time& stamp) {
-  std::vector<int64_t> occupied = OccupiedKeys(grid);
-  std::vector<int64_t> changed;
-  std::set_symmetric_difference(occupied.begin(), occupied.end(), published_occupied_.begin(),
-                                published_occupied_.end(), std::back_inserter(changed));
-  const double changed_fraction =
-      static_cast<double>(changed.size()) / static_cast<double>(std::max<size_t>(published_occupied_.size(), 1));
-  const bool first = posterior_sequence_ == 0;
-  if (!first && std::abs(stats.map_confidence - published_confidence_) <= options_.posterior_update_threshold &&
-      changed_fraction <= options_.occupied_change_threshold) {
+  if (!posterior_filter_.Passes(grid, stats.map_confidence, options_.posterior_update_threshold,
+                                options_.occupied_change_threshold)) {
     return;
   }
   MapPosterior posterior = ToMapPosterior(grid, stats.map_confidence, options_.map_frame, stamp);
@@ -227,8 +203,6 @@ void MapperRos::PublishPosteriorIfChanged(const core::DenseGrid& grid, const cor
   posterior.pose_entropy = stats.pose_entropy;
   posterior.effective_sample_size = stats.effective_sample_size;
   posterior_publisher_.publish(posterior);
-  published_confidence_ = stats.map_confidence;
-  published_occupied_ = std::move(occupied);
 }
 
 void MapperRos::OnReconfigure(MapperConfig& config, uint32_t) {
@@ -261,7 +235,7 @@ bool MapperRos::OnReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
   map_to_odom_ = core::Pose2d{};
   map_published_ = false;
   posterior_sequence_ = 0;
-  published_occupied_.clear();
+  posterior_filter_.Reset();
   response.success = true;
   response.message = "map and particles dropped; the next scan starts a new map";
   ROS_INFO("mapper_node: reset");

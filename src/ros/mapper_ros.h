@@ -20,6 +20,7 @@
 
 #include "param_loading.h"
 #include "rl_slam/SetInitialPose.h"
+#include "rl_slam/core/map_posterior.h"
 #include "rl_slam/core/rbpf_mapper.h"
 
 namespace rl_slam::ros_glue {
@@ -84,8 +85,7 @@ class MapperRos {
   nav_msgs::OccupancyGrid published_map_;  // the last map on the topic, answered by dynamic_map
   bool map_published_ = false;
   uint32_t posterior_sequence_ = 0;
-  double published_confidence_ = 0.0;
-  std::vector<int64_t> published_occupied_;  // sorted cell keys of the last ~map_posterior
+  core::PosteriorChangeFilter posterior_filter_;  // holds the last ~map_posterior for comparison
 };
 
 }  // namespace rl_slam::ros_glue

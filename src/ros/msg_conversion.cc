@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "rl_slam/core/map_posterior.h"
+
 namespace rl_slam::ros_glue {
 
 bool ToRangeScan(const sensor_msgs::LaserScan& msg, core::RangeScan* scan, std::string* error) {
@@ -74,12 +76,9 @@ MapPosterior ToMapPosterior(const core::DenseGrid& grid, double map_confidence, 
   msg.header.stamp = stamp;
   msg.map_confidence = static_cast<float>(map_confidence);
   msg.resolution = static_cast<float>(grid.resolution_meters);
-  for (int row = 0; row < grid.height; ++row) {
-    for (int col = 0; col < grid.width; ++col) {
-      if (grid.occupancy[static_cast<size_t>(row) * grid.width + col] != 100) continue;
-      msg.occupied_x.push_back(static_cast<float>(grid.origin_x_meters + (col + 0.5) * grid.resolution_meters));
-      msg.occupied_y.push_back(static_cast<float>(grid.origin_y_meters + (row + 0.5) * grid.resolution_meters));
-    }
+  for (const core::CellCentre& centre : core::OccupiedCellCentres(grid)) {
+    msg.occupied_x.push_back(static_cast<float>(centre.x));
+    msg.occupied_y.push_back(static_cast<float>(centre.y));
   }
   return msg;
 }

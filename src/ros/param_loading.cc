@@ -36,36 +36,22 @@ void ReadDouble(const ros::NodeHandle& nh, const std::string& name, double* valu
 }  // namespace
 
 void LoadOptions(const ros::NodeHandle& nh, core::MapperOptions* mapper, NodeOptions* node) {
-  core::MapperOptions& o = *mapper;
-  Read(nh, "particles", &o.num_particles);
-  int seed = static_cast<int>(o.seed);
-  Read(nh, "seed", &seed);
-  if (seed < 0) throw std::invalid_argument("~seed must be >= 0");
-  o.seed = static_cast<uint64_t>(seed);
-  Read(nh, "num_threads", &o.num_threads);
-  ReadDouble(nh, "delta", &o.grid.resolution_meters);
-  ReadDouble(nh, "occ_thresh", &o.grid.occupied_probability);
-  ReadDouble(nh, "minRange", &o.min_range_meters);
-  ReadDouble(nh, "maxRange", &o.max_range_meters);
-  ReadDouble(nh, "maxUrange", &o.max_usable_range_meters);
-  ReadDouble(nh, "sigma", &o.matcher.score_sigma);
-  Read(nh, "kernelSize", &o.matcher.kernel_size);
-  ReadDouble(nh, "lstep", &o.matcher.linear_step_meters);
-  ReadDouble(nh, "astep", &o.matcher.angular_step_radians);
-  Read(nh, "iterations", &o.matcher.iterations);
-  ReadDouble(nh, "lsigma", &o.matcher.likelihood_sigma);
-  ReadDouble(nh, "ogain", &o.observation_gain);
-  Read(nh, "lskip", &o.matcher.beam_skip);
-  ReadDouble(nh, "minimumScore", &o.matcher.minimum_score);
-  ReadDouble(nh, "srr", &o.motion.srr);
-  ReadDouble(nh, "srt", &o.motion.srt);
-  ReadDouble(nh, "str", &o.motion.str);
-  ReadDouble(nh, "stt", &o.motion.stt);
-  ReadDouble(nh, "linearUpdate", &o.linear_update_meters);
-  ReadDouble(nh, "angularUpdate", &o.angular_update_radians);
-  ReadDouble(nh, "temporalUpdate", &o.temporal_update_seconds);
-  ReadDouble(nh, "resampleThreshold", &o.resample_threshold);
-  ReadDouble(nh, "backward_time_reset", &o.backward_time_reset_seconds);
+  for (const core::NamedOption& option : core::NamedOptions()) {
+    if (!nh.hasParam(option.name)) continue;
+    double value = 0.0;
+    if (option.is_integer) {
+      int as_int = 0;
+      Read(nh, option.name, &as_int);
+      value = as_int;
+    } else {
+      ReadDouble(nh, option.name, &value);
+    }
+    try {
+      core::SetNamedOption(option.name, value, mapper);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("~") + e.what());
+    }
+  }
 
   Read(nh, "base_frame", &node->base_frame);
   Read(nh, "odom_frame", &node->odom_frame);
@@ -89,7 +75,7 @@ void LoadOptions(const ros::NodeHandle& nh, core::MapperOptions* mapper, NodeOpt
       ROS_INFO("mapper_node: ~%s is accepted for gmapping compatibility and not used (see README)", unused);
     }
   }
-  o.Validate();
+  mapper->Validate();
 }
 
 void ApplyConfig(const MapperConfig& config, core::MapperOptions* mapper, NodeOptions* node) {

@@ -2,6 +2,8 @@
 #define RL_SLAM_CORE_MAPPER_OPTIONS_H_
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace rl_slam::core {
 
@@ -74,6 +76,18 @@ struct MapperOptions {
 
   void Validate() const;
 };
+
+// The options by slam_gmapping's parameter names (particles, delta, maxUrange, lskip, ...) and this mapper's own
+// (seed, num_threads, backward_time_reset): one table for mapper_node's parameters and the Python bindings.
+struct NamedOption {
+  const char* name;
+  bool is_integer;
+};
+const std::vector<NamedOption>& NamedOptions();
+
+// Sets the option called `name` to `value`. Throws std::invalid_argument for an unknown name, a non-finite value,
+// or a fractional or out-of-range value of an integer option. The result still needs MapperOptions::Validate().
+void SetNamedOption(const std::string& name, double value, MapperOptions* options);
 
 }  // namespace rl_slam::core
 

@@ -2,17 +2,31 @@
 
 from __future__ import annotations
 
-from typing import Tuple
+from typing import Mapping, Tuple
 
 import numpy as np
 
+from rl_slam.sim.lidar import LidarParams
 from rl_slam.sim.simulator import Simulator
 from rl_slam.sim.world import World
 
 
 class MapSource:
     """What the reward needs of a map: occupied cells, the confidence P and the robot's pose. Through ROS the
-    mapper provides them (reward_server_node); without ROS, GroundTruthMap stands in for a converged mapper."""
+    mapper provides them (reward_server_node); without ROS, RbpfMap runs the same mapper core, and GroundTruthMap
+    stands in for a converged mapper."""
+
+    lidars: Mapping[str, LidarParams] = {}
+    """Scanners the simulator must carry for this source, beyond the agent's, by name."""
+
+    def start_episode(self, simulator: Simulator) -> None:
+        """The robot has just been placed at its episode's start."""
+
+    def observe(self, simulator: Simulator) -> None:
+        """The simulator has just made a step."""
+
+    def close(self) -> None:
+        """Frees what the source holds."""
 
     def occupied_cells(self) -> np.ndarray:
         """(N, 2) centres (m) of the cells the map holds occupied, in the frame of pose()."""

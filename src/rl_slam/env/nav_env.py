@@ -51,10 +51,11 @@ class NavEnv(gymnasium.Env):
                  episode: EpisodeParams = EpisodeParams(), map_source: Optional[MapSource] = None,
                  lidar: LidarParams = AGENT_LIDAR, odometry_noise: OdometryNoise = OdometryNoise(),
                  max_linear_speed: float = 0.25, max_angular_speed: float = 1.0, seed: int = 0) -> None:
-        self.simulator = Simulator(world, robot, {"agent": lidar}, odometry_noise, seed=seed)
+        self.map_source = map_source if map_source is not None else GroundTruthMap(world)
+        self.simulator = Simulator(world, robot, {"agent": lidar, **self.map_source.lidars}, odometry_noise,
+                                   seed=seed)
         self.nav = NavigationSim(self.simulator, episode, seed=seed)
         self.reward_params = reward
-        self.map_source = map_source if map_source is not None else GroundTruthMap(world)
         self.lidar = lidar
         self.action_scale = np.array([max_linear_speed, max_angular_speed])
         high = np.concatenate([np.full(lidar.num_beams, lidar.max_range), [np.hypot(*world.size), math.pi],
@@ -69,6 +70,7 @@ class NavEnv(gymnasium.Env):
         super().reset(seed=seed)
         options = options or {}
         episode = self.nav.reset(seed=seed, start=options.get("start"), goal=options.get("goal"))
+        self.map_source.start_episode(self.simulator)
         self._last_velocity = np.zeros(2)
         return self._observation(), {"start": episode.start, "goal": episode.goal, "episode": episode.index}
 
@@ -84,6 +86,7 @@ class NavEnv(gymnasium.Env):
         command = action * self.action_scale
         result = self.nav.step(float(command[0]), float(command[1]))
         self._last_velocity = np.asarray(self.simulator.velocity)
+        self.map_source.observe(self.simulator)
         pose = self.map_source.pose(self.simulator)
         distance, _ = goal_polar(pose, self.nav.episode.goal)
         occupied = occupied_cells_in_view(self.map_source.occupied_cells(), pose, self.reward_params)
@@ -100,3 +103,4 @@ class NavEnv(gymnasium.Env):
 
     def close(self) -> None:
         self.simulator.close()
+        self.map_source.close()

@@ -50,15 +50,20 @@ class ReproductionSettings:
     max_actions: int = 300
     jobs: int = 2
     """Training processes at a time."""
+    shaping_map: str = "rbpf"
+    """The shaped reward's map while training: "rbpf", the live map of the mapper core (the paper's), or
+    "ground-truth", the world's true surfaces at P = 1 (what results/2026-12-16_reproduction used)."""
 
     def __post_init__(self) -> None:
         if not self.seeds or self.steps < 1 or self.eval_episodes < 1 or self.max_actions < 1 or self.jobs < 1:
             raise ReproductionError("seeds must be given, and steps, eval_episodes, max_actions and jobs be >= 1")
+        if self.shaping_map not in ("rbpf", "ground-truth"):
+            raise ReproductionError(f"shaping_map must be rbpf or ground-truth, got '{self.shaping_map}'")
 
 
 # Settings that change what a finished run means: a folder made with other values cannot be continued. "ddpg" is the
 # content of the config file (its path may differ between checkouts).
-_BINDING = ("steps", "ddpg", "train_world", "eval_episodes", "max_actions")
+_BINDING = ("steps", "ddpg", "train_world", "eval_episodes", "max_actions", "shaping_map")
 
 
 def run_reproduction(root: Path, settings: ReproductionSettings, command: str = "",
@@ -109,7 +114,7 @@ def _open_settings(root: Path, settings: ReproductionSettings, ddpg: Dict[str, A
 def _train_command(settings: ReproductionSettings, reward: str, seed: int, out: Path) -> List[str]:
     command = [sys.executable, "-m", "rl_slam.eval.training_run", "--out", str(out), "--steps", str(settings.steps),
                "--seed", str(seed), "--world", settings.train_world, "--config", settings.config,
-               "--eval-episodes", str(settings.eval_episodes)]
+               "--eval-episodes", str(settings.eval_episodes), "--map", settings.shaping_map]
     if reward == "standard":
         command.append("--standard")
     if (out / "checkpoint.pt").is_file():
@@ -123,7 +128,8 @@ def _finished(out: Path, settings: ReproductionSettings, ddpg: Dict[str, Any], r
     if not path.is_file():
         return False
     result = json.loads(path.read_text())
-    expected = {"seed": seed, "world": settings.train_world, "ddpg": ddpg}
+    expected = {"seed": seed, "world": settings.train_world, "ddpg": ddpg,
+                "map": settings.shaping_map if reward == "shaped" else None}
     wrong = [k for k, v in expected.items() if result.get(k) != v]
     if result.get("reward", {}).get("shaped") != (reward == "shaped"):
         wrong.append("reward")

@@ -5,11 +5,12 @@ Trains DDPG (the paper's hyper-parameters unless overridden) on the ROS-free Nav
 budget of environment steps with the given reward constants, then evaluates the deterministic policy map-less
 (at most 300 actions) on the first --eval-episodes pairs of the world's target list. Writes OUT/episodes.csv,
 OUT/checkpoint.pt, OUT/actor.pt (the policy), OUT/eval/ (episodes.csv, summary.json) and OUT/result.json (train_s:
-training wall time, over resumes too).
+training wall time, over resumes too). The shaped reward's map is the live map of the RBPF mapper core (--map rbpf,
+as train.launch's), or the world's true surfaces at P = 1 (--map ground-truth: faster, not the paper's).
 
     rosrun rl_slam tune_reward --out /tmp/tune/v0 --steps 20000 [--standard] [--reached 100] [--collision -100]
                                [--timeout 0] [--decay 0.25] [--scale 0.18] [--ddpg tau=0.01 critic_weight_decay=0]
-                               [--config config/ddpg_td3.yaml] [--resume]
+                               [--config config/ddpg_td3.yaml] [--map rbpf|ground-truth] [--resume]
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.train import train
 from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
@@ -32,6 +34,9 @@ from rl_slam.sim.world import WorldError, load_world
 
 from .runner import ActorPolicy, evaluate_to_dir, policy_agent
 from .targets import targets_for
+
+
+MAP_SOURCES = ("rbpf", "ground-truth")
 
 
 def parse_overrides(items):
@@ -63,6 +68,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--eval-seed", type=int, default=0)
     parser.add_argument("--config", type=Path, help="DDPG parameter file (default: the paper's, config/ddpg.yaml)")
     parser.add_argument("--ddpg", nargs="*", default=[], help="DDPGParams overrides, key=value")
+    parser.add_argument("--map", choices=MAP_SOURCES, default="rbpf",
+                        help="the shaped reward's map: the RBPF mapper's (config/mapper.yaml) or the true one")
     parser.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt up to --steps")
     args = parser.parse_args(argv)
     configure_torch()
@@ -72,10 +79,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         reward = RewardParams(shaped=not args.standard, reached_reward=args.reached, collision_reward=args.collision,
                               timeout_reward=args.timeout, decay_rate=args.decay, dense_scale=args.scale)
         world = load_world(args.world)
-    except (OSError, ValueError, WorldError) as exc:
+        # The standard reward ignores the map: no mapper to run.
+        map_source = RbpfMap(seed=args.seed) if reward.shaped and args.map == "rbpf" else None
+    except (OSError, ValueError, WorldError, MapperLibraryError) as exc:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1
-    env = NavEnv(world, reward=reward, seed=args.seed)
+    env = NavEnv(world, reward=reward, map_source=map_source, seed=args.seed)
     agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(
         AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
     try:
@@ -90,6 +99,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
     result = evaluate_to_dir(eval_env, policy, targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),
+               "map": args.map if reward.shaped else None,
                "env_steps": counters["env_steps"],
                "train_s": round(counters["wall_time_s"], 1), "eval": result, "world": args.world, "seed": args.seed}
     (args.out / "result.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -1,0 +1,121 @@
+#include "rl_slam/mapper_c.h"
+
+#include <algorithm>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl_slam/core/map_posterior.h"
+#include "rl_slam/core/mapper_options.h"
+#include "rl_slam/core/rbpf_mapper.h"
+
+namespace core = rl_slam::core;
+
+struct rl_slam_mapper {
+  explicit rl_slam_mapper(const core::MapperOptions& options) : mapper(options) {}
+  core::RbpfMapper mapper;
+  core::PosteriorChangeFilter posterior_filter;
+  std::vector<core::CellCentre> occupied;  // of the last passed posterior
+};
+
+namespace {
+
+void WriteError(const std::string& message, char* error, size_t error_size) {
+  if (error == nullptr || error_size == 0) return;
+  const size_t length = std::min(message.size(), error_size - 1);
+  std::memcpy(error, message.data(), length);
+  error[length] = '\0';
+}
+
+}  // namespace
+
+extern "C" {
+
+rl_slam_mapper* rl_slam_mapper_create(const char* const* names, const double* values, int count, char* error,
+                                      size_t error_size) {
+  try {
+    core::MapperOptions options;
+    for (int i = 0; i < count; ++i) core::SetNamedOption(names[i], values[i], &options);
+    options.Validate();
+    return new rl_slam_mapper(options);
+  } catch (const std::exception& e) {
+    WriteError(e.what(), error, error_size);
+    return nullptr;
+  }
+}
+
+void rl_slam_mapper_destroy(rl_slam_mapper* mapper) { delete mapper; }
+
+const char* rl_slam_mapper_option_name(int i) {
+  const std::vector<core::NamedOption>& options = core::NamedOptions();
+  return i >= 0 && i < static_cast<int>(options.size()) ? options[i].name : nullptr;
+}
+
+int rl_slam_mapper_add_scan(rl_slam_mapper* mapper, double timestamp, double angle_min, double angle_increment,
+                            const float* ranges, int num_ranges, double odom_x, double odom_y, double odom_theta) {
+  try {
+    core::RangeScan scan;
+    scan.timestamp_seconds = timestamp;
+    scan.angle_min_radians = angle_min;
+    scan.angle_increment_radians = angle_increment;
+    scan.ranges_meters.assign(ranges, ranges + std::max(num_ranges, 0));
+    return static_cast<int>(mapper->mapper.AddScan(scan, core::Pose2d{odom_x, odom_y, odom_theta}));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+const char* rl_slam_mapper_status_name(int status) {
+  if (status < 0 || status > static_cast<int>(core::AddScanStatus::kRejectedInvalidInput)) return "internal error";
+  return core::ToString(static_cast<core::AddScanStatus>(status));
+}
+
+void rl_slam_mapper_relocalize(rl_slam_mapper* mapper, double x, double y, double theta) {
+  mapper->mapper.Relocalize(core::Pose2d{x, y, theta});
+}
+
+void rl_slam_mapper_reset(rl_slam_mapper* mapper) {
+  mapper->mapper.Reset();
+  mapper->posterior_filter.Reset();
+  mapper->occupied.clear();
+}
+
+void rl_slam_mapper_best_pose(const rl_slam_mapper* mapper, double* pose) {
+  const core::Pose2d best = mapper->mapper.BestPose();
+  pose[0] = best.x;
+  pose[1] = best.y;
+  pose[2] = best.theta;
+}
+
+long long rl_slam_mapper_scans_integrated(const rl_slam_mapper* mapper) {
+  return mapper->mapper.Stats().num_scans_integrated;
+}
+
+int rl_slam_mapper_update_posterior(rl_slam_mapper* mapper, double confidence_threshold,
+                                    double occupied_change_threshold, double* confidence, int* num_occupied) {
+  try {
+    const double map_confidence = mapper->mapper.Stats().map_confidence;
+    const core::DenseGrid grid = mapper->mapper.BestMap().ToDenseGrid();
+    if (!mapper->posterior_filter.Passes(grid, map_confidence, confidence_threshold, occupied_change_threshold)) {
+      return 0;
+    }
+    mapper->occupied = core::OccupiedCellCentres(grid);
+    *confidence = map_confidence;
+    *num_occupied = static_cast<int>(mapper->occupied.size());
+    return 1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+void rl_slam_mapper_copy_occupied(const rl_slam_mapper* mapper, double* xy, int capacity) {
+  const size_t count = std::min(mapper->occupied.size(), static_cast<size_t>(std::max(capacity, 0)));
+  for (size_t i = 0; i < count; ++i) {
+    xy[2 * i] = mapper->occupied[i].x;
+    xy[2 * i + 1] = mapper->occupied[i].y;
+  }
+}
+
+}  // extern "C"

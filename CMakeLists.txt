@@ -89,6 +89,7 @@ install(TARGETS rl_slam_core rl_slam_mapper_c rl_slam_ros
 # them with the interpreter this workspace was configured with (the one that sees Debian's ROS).
 catkin_install_python(PROGRAMS
   scripts/bench_agent
+  scripts/bench_env
   scripts/bench_sim
   scripts/bench_slam
   scripts/ddpg_agent_node
@@ -113,7 +114,8 @@ if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch)
   # The mapper core: no ROS, no roscore.
   catkin_add_gtest(rl_slam_core_test
-    test/core/grid_map_test.cc test/core/motion_model_test.cc test/core/rbpf_mapper_test.cc
+    test/core/grid_map_test.cc test/core/map_posterior_test.cc test/core/mapper_options_test.cc
+    test/core/motion_model_test.cc test/core/rbpf_mapper_test.cc
     test/core/real_data_test.cc test/core/relation_error_test.cc test/core/scan_matcher_test.cc
     test/core/test_main.cc)
   target_link_libraries(rl_slam_core_test rl_slam_core)

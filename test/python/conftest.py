@@ -1,4 +1,5 @@
-"""pytest for the ROS-free cores: puts src/ on sys.path so a bare venv (no catkin build) runs them."""
+"""pytest for the ROS-free cores: puts src/ on sys.path so a bare venv (no catkin build) runs them, all but
+test_rbpf_map.py, which loads the mapper library of the catkin build."""
 
 import sys
 from pathlib import Path

@@ -46,8 +46,9 @@ def test_readme_opens_with_the_two_commands_ci_runs():
 
 
 def test_every_mapper_parameter_is_documented():
-    source = (REPO / "src/ros/param_loading.cc").read_text()
-    names = re.findall(r'Read(?:Double)?\(nh, "(\w+)"', source)
-    assert len(names) > 25
+    core_names = re.findall(r'\{\{"(\w+)", (?:true|false)\}', (REPO / "src/core/mapper_options.cc").read_text())
+    node_names = re.findall(r'Read(?:Double)?\(nh, "(\w+)"', (REPO / "src/ros/param_loading.cc").read_text())
+    names = core_names + node_names
+    assert len(core_names) > 20 and len(node_names) > 5
     missing = [n for n in names if f"`~{n}`" not in README]
     assert not missing, f"undocumented mapper parameters: {missing}"

@@ -1,0 +1,122 @@
+"""The mapper core through its Python bindings, and the ROS-free environment on its live map. Needs the catkin
+build's librl_slam_mapper_c.so (tools/test.sh builds it; devel/setup.bash puts it on the loader's path)."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, option_names, \
+    status_name
+from rl_slam.reward.params import RewardParams
+from rl_slam.sim.world import load_world
+
+
+def drive(env, steps, seed=0):
+    """Wanders with random turns, turning on the spot in front of obstacles; restarts episodes as they end.
+    Returns the filter's and the odometry's position errors at every step."""
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=seed)
+    filter_errors, odometry_errors, map_terms = [], [], []
+    for _ in range(steps):
+        action = np.array([0.0, 1.0]) if obs[15:25].min() < 0.4 else np.array([0.8, rng.uniform(-1.0, 1.0)])
+        obs, _, terminated, truncated, info = env.step(action)
+        true_pose = env.simulator.pose
+        estimate, odometry = env.map_source.pose(env.simulator), env.simulator.odometry.pose
+        filter_errors.append(math.hypot(estimate[0] - true_pose[0], estimate[1] - true_pose[1]))
+        odometry_errors.append(math.hypot(odometry[0] - true_pose[0], odometry[1] - true_pose[1]))
+        map_terms.append(info["terms"].map_term)
+        if terminated or truncated:
+            obs, _ = env.reset()
+    return np.array(filter_errors), np.array(odometry_errors), np.array(map_terms)
+
+
+@pytest.fixture
+def env():
+    environment = NavEnv(load_world("Env-1"), reward=RewardParams(shaped=True), map_source=RbpfMap(seed=0), seed=0)
+    yield environment
+    environment.close()
+
+
+def test_options_are_slam_gmappings_names():
+    assert {"particles", "delta", "maxUrange", "lskip", "linearUpdate", "angularUpdate", "seed"} <= set(option_names())
+    options, thresholds = load_mapper_config()  # train.launch's config/mapper.yaml
+    assert options["angularUpdate"] == 0.5 and options["particles"] == 30
+    assert thresholds == {"posterior_update_threshold": 0.25, "occupied_change_threshold": 0.25}
+
+
+def test_bad_options_are_refused_with_their_name(tmp_path):
+    with pytest.raises(MapperLibraryError, match="unknown mapper option 'xmin'"):
+        RbpfMapper({"xmin": -10.0})
+    with pytest.raises(MapperLibraryError, match="particles must be an integer"):
+        RbpfMapper({"particles": 2.5})
+    with pytest.raises(MapperLibraryError, match="num_particles must be >= 1"):
+        RbpfMapper({"particles": 0})
+    config = tmp_path / "mapper.yaml"
+    config.write_text("particles: 5\nparticle_count: 5\n")
+    with pytest.raises(ValueError, match="unknown mapper parameter 'particle_count'"):
+        load_mapper_config(config)
+
+
+def test_bad_scans_are_rejected_and_change_nothing():
+    mapper = RbpfMapper({"particles": 2, "num_threads": 1})
+    ranges = np.full(360, 2.0, np.float32)
+    step = 2.0 * math.pi / 360
+    assert status_name(mapper.add_scan(0.0, -math.pi, step, np.zeros(0, np.float32), (0.0, 0.0, 0.0))) == \
+        "rejected: empty scan"
+    assert status_name(mapper.add_scan(0.1, -math.pi, step, np.full(360, np.nan, np.float32), (0.0, 0.0, 0.0))) == \
+        "no usable beams"
+    assert mapper.add_scan(0.2, -math.pi, step, ranges, (0.0, 0.0, 0.0)) == 0  # integrated
+    assert status_name(mapper.add_scan(0.3, -math.pi, step, ranges[:40], (1.0, 0.0, 0.0))) == \
+        "rejected: beam count differs from the first scan"
+    assert status_name(mapper.add_scan(0.4, -math.pi, step, ranges, (math.inf, 0.0, 0.0))).startswith("rejected")
+    assert mapper.scans_integrated == 1 and mapper.best_pose() == (0.0, 0.0, 0.0)
+
+
+def test_rejected_scans_are_counted_and_the_map_kept():
+    source = RbpfMap(seed=0, particles=2)
+    simulator = SimpleNamespace(pose=(0.0, 0.0, 0.0), time=0.0, odometry=SimpleNamespace(pose=(0.0, 0.0, 0.0)),
+                                robot=SimpleNamespace(laser_offset=(0.0, 0.0, 0.2)),
+                                scan=lambda name: np.full(360, np.inf, np.float32))
+    source.start_episode(simulator)
+    simulator.time = 0.1
+    source.observe(simulator)
+    assert source.scans_rejected == {"no usable beams": 2}
+    assert source.occupied_cells().shape == (0, 2) and source.confidence() == 0.5
+
+
+def test_live_map_holds_the_world_and_corrects_odometry(env):
+    filter_errors, odometry_errors, map_terms = drive(env, 800)
+    cells = env.map_source.occupied_cells()
+    distance_to_surface = np.abs(env.simulator.world.signed_distance(cells))
+    assert len(cells) > 300
+    assert np.mean(distance_to_surface < 0.1) > 0.95
+    assert env.map_source.confidence() > 0.8
+    assert np.percentile(filter_errors, 95) < 0.08
+    assert np.percentile(filter_errors, 95) < np.percentile(odometry_errors, 95)
+    assert np.count_nonzero(map_terms) > 400  # the shaped reward sees the live map
+
+
+def test_each_episode_starts_at_the_true_pose(env):
+    for seed in range(3):
+        env.reset(seed=seed)
+        for _ in range(20):
+            env.step(np.array([0.5, 0.3]))
+        env.reset()  # the robot is placed without its odometry seeing it
+        estimate, true_pose = env.map_source.pose(env.simulator), env.simulator.pose
+        assert math.hypot(estimate[0] - true_pose[0], estimate[1] - true_pose[1]) < 0.05
+        assert abs(math.remainder(estimate[2] - true_pose[2], 2 * math.pi)) < 0.05
+
+
+def test_same_seed_same_map_and_poses():
+    runs = []
+    for _ in range(2):
+        environment = NavEnv(load_world("Env-1"), reward=RewardParams(shaped=True), map_source=RbpfMap(seed=3),
+                             seed=3)
+        errors, _, terms = drive(environment, 150, seed=3)
+        runs.append((errors, terms, environment.map_source.occupied_cells().copy()))
+        environment.close()
+    for first, second in zip(*runs):
+        np.testing.assert_array_equal(first, second)

@@ -103,6 +103,7 @@ def test_report_has_every_table_and_figure(fake_reproduction):
     assert "seed 7" not in report and "seeds 0, 1 (shaped)" in report  # a stopped run outside the seeds is left out
     assert "`ddpg_td3.yaml` (differing from the paper's in tau 0.005 (paper: 0.001))" in report
     assert "reached 5 of 5 goals" in report and "reproduce command: training 1 h 00 min" in report
+    assert "the shaped reward on the ground-truth map (P = 1)" in report  # settings from before shaping_map
     figures = ["collision_ratio.png", "success_rate.png", "success_by_world.png", "reward_landscape.png",
                "trajectories_Env-3.png"] + [f"world_{w}.png" for w in WORLDS]
     for name in figures:
@@ -119,7 +120,8 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
     settings = ReproductionSettings(seeds=(0,), steps=200, worlds=("Env-2",), eval_episodes=2)
     lines = []
     report = run_reproduction(tmp_path, settings, "test", log=lines.append)
-    assert "Table 1" in report.read_text()
+    assert "Table 1" in report.read_text() and "the shaped reward on the live map of the RBPF" in report.read_text()
+    assert json.loads((tmp_path / "train" / "shaped-seed0" / "result.json").read_text())["map"] == "rbpf"
     checkpoints = {p: p.stat().st_mtime_ns for p in tmp_path.glob("train/*/checkpoint.pt")}
     assert len(checkpoints) == 2
     for name in ("standard-seed0", "shaped-seed0", "baseline"):
@@ -153,3 +155,5 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
 
     with pytest.raises(ReproductionError, match="other settings"):
         run_reproduction(tmp_path, dataclasses.replace(settings, steps=300), log=lines.append)
+    with pytest.raises(ReproductionError, match=r"other settings \(shaping_map\)"):
+        run_reproduction(tmp_path, dataclasses.replace(settings, shaping_map="ground-truth"), log=lines.append)

@@ -27,6 +27,8 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 REWARDS = ("standard", "shaped")
+SHAPING_MAPS = {"rbpf": "the live map of the RBPF mapper core (`RbpfMap`, config/mapper.yaml)",
+                "ground-truth": "the ground-truth map (P = 1)"}
 BASELINE = "baseline"
 LABELS = {"standard": "RL (standard reward)", "shaped": "RL & SLAM (shaped reward)",
           BASELINE: "baseline (A* + DWA, known map)"}
@@ -407,13 +409,15 @@ def write_report(root: Path) -> Path:
     seeds = {reward: results.seeds(reward) for reward in REWARDS}
     perfect_spreads = spread_lines(results, results.perfect_odometry)
     stages = settings.get("stage_wall_time_s", {})
+    shaping_map = settings.get("shaping_map", "ground-truth")  # folders made before the setting used the true map
     lines = [f"# Reproduction of Botteghi et al., {settings.get('created', '')}", "",
              f"Made by `{settings.get('command', 'rosrun rl_slam reproduce')}`.", "",
              f"Training: {settings.get('train_world', 'Env-1')}, {settings.get('steps', '?'):,} environment steps per "
              f"run, seeds {', '.join(map(str, seeds['shaped']))} (shaped) and "
              f"{', '.join(map(str, seeds['standard']))} (standard), DDPG parameters "
              f"`{Path(settings.get('config', '?')).name}` ({_ddpg_changes(settings.get('ddpg', {}))}), "
-             "the ROS-free environment with the ground-truth map (P = 1). Evaluation: map-less, on each world's "
+             f"the ROS-free environment with the shaped reward on {SHAPING_MAPS[shaping_map]}. Evaluation: map-less, "
+             "on each world's "
              f"fixed list of {settings.get('eval_episodes', 100)} targets, at most {settings.get('max_actions', 300)} "
              "actions, success = goal reached without a collision; each policy with the simulator's drifting wheel "
              "odometry (the goal it sees comes from it), and without drift, the paper's condition (its Husarion "

@@ -27,8 +27,9 @@ int rl_slam_mapper_add_scan(rl_slam_mapper* mapper, double timestamp, double ang
                             const float* ranges, int num_ranges, double odom_x, double odom_y, double odom_theta);
 const char* rl_slam_mapper_status_name(int status);
 
-/* core::RbpfMapper::Relocalize and Reset; a reset also forgets the last passed posterior. */
-void rl_slam_mapper_relocalize(rl_slam_mapper* mapper, double x, double y, double theta);
+/* core::RbpfMapper::Relocalize (the laser's pose in the map frame; returns -1 and changes nothing for a non-finite
+ * one, else 0) and Reset; a reset also forgets the last passed posterior. */
+int rl_slam_mapper_relocalize(rl_slam_mapper* mapper, double x, double y, double theta);
 void rl_slam_mapper_reset(rl_slam_mapper* mapper);
 
 /* The best particle's laser pose in the map frame, as (x, y, theta). */

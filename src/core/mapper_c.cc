@@ -72,8 +72,11 @@ const char* rl_slam_mapper_status_name(int status) {
   return core::ToString(static_cast<core::AddScanStatus>(status));
 }
 
-void rl_slam_mapper_relocalize(rl_slam_mapper* mapper, double x, double y, double theta) {
-  mapper->mapper.Relocalize(core::Pose2d{x, y, theta});
+int rl_slam_mapper_relocalize(rl_slam_mapper* mapper, double x, double y, double theta) {
+  const core::Pose2d pose{x, y, theta};
+  if (!pose.IsFinite()) return -1;
+  mapper->mapper.Relocalize(pose);
+  return 0;
 }
 
 void rl_slam_mapper_reset(rl_slam_mapper* mapper) {

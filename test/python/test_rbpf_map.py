@@ -58,6 +58,9 @@ def test_bad_options_are_refused_with_their_name(tmp_path):
     config.write_text("particles: 5\nparticle_count: 5\n")
     with pytest.raises(ValueError, match="unknown mapper parameter 'particle_count'"):
         load_mapper_config(config)
+    config.write_text("particles: many\n")
+    with pytest.raises(ValueError, match="particles must be a number, got 'many'"):
+        load_mapper_config(config)
 
 
 def test_bad_scans_are_rejected_and_change_nothing():
@@ -72,6 +75,9 @@ def test_bad_scans_are_rejected_and_change_nothing():
     assert status_name(mapper.add_scan(0.3, -math.pi, step, ranges[:40], (1.0, 0.0, 0.0))) == \
         "rejected: beam count differs from the first scan"
     assert status_name(mapper.add_scan(0.4, -math.pi, step, ranges, (math.inf, 0.0, 0.0))).startswith("rejected")
+    with pytest.raises(ValueError, match="non-finite pose"):
+        mapper.relocalize((0.0, math.nan, 0.0))
+    assert mapper.add_scan(0.5, -math.pi, step, ranges, (0.0, 0.0, 0.0)) == 2  # below the update thresholds
     assert mapper.scans_integrated == 1 and mapper.best_pose() == (0.0, 0.0, 0.0)
 
 

@@ -75,7 +75,8 @@ def load_library() -> ctypes.CDLL:
                                                    ctypes.c_double, ctypes.POINTER(ctypes.c_float), ctypes.c_int,
                                                    ctypes.c_double, ctypes.c_double, ctypes.c_double]),
         "rl_slam_mapper_status_name": (ctypes.c_char_p, [ctypes.c_int]),
-        "rl_slam_mapper_relocalize": (None, [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_double]),
+        "rl_slam_mapper_relocalize": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
+                                                     ctypes.c_double]),
         "rl_slam_mapper_reset": (None, [ctypes.c_void_p]),
         "rl_slam_mapper_best_pose": (None, [ctypes.c_void_p, c_double_p]),
         "rl_slam_mapper_scans_integrated": (ctypes.c_longlong, [ctypes.c_void_p]),
@@ -108,6 +109,7 @@ class RbpfMapper:
     """One core::RbpfMapper with mapper_node's posterior change filter. Poses are the laser's (x, y, theta)."""
 
     def __init__(self, options: Mapping[str, float]) -> None:
+        self._handle = None
         self._lib = load_library()
         names = (ctypes.c_char_p * len(options))(*(name.encode() for name in options))
         values = (ctypes.c_double * len(options))(*(float(value) for value in options.values()))
@@ -125,7 +127,9 @@ class RbpfMapper:
             ranges.size, *laser_in_odom)
 
     def relocalize(self, laser_in_map: Pose2D) -> None:
-        self._lib.rl_slam_mapper_relocalize(self._handle, *laser_in_map)
+        """The next scan puts every particle at `laser_in_map`. Raises ValueError for a non-finite pose."""
+        if self._lib.rl_slam_mapper_relocalize(self._handle, *laser_in_map) != 0:
+            raise ValueError(f"relocalization refused: non-finite pose {tuple(laser_in_map)}")
 
     def reset(self) -> None:
         self._lib.rl_slam_mapper_reset(self._handle)
@@ -174,6 +178,9 @@ def load_mapper_config(path: Union[str, Path, None] = None) -> Tuple[Dict[str, f
     core_names = set(option_names())
     options, thresholds = {}, dict(POSTERIOR_THRESHOLDS)
     for name, value in data.items():
+        if (name in core_names or name in thresholds) and (isinstance(value, bool)
+                                                           or not isinstance(value, (int, float))):
+            raise ValueError(f"{path}: {name} must be a number, got {value!r}")
         if name in core_names:
             options[name] = value
         elif name in thresholds:

@@ -29,8 +29,8 @@ from .map_source import MapSource
 LIBRARY_NAME = "librl_slam_mapper_c.so"
 INTEGRATED_STATUSES = (0, 1)  # core::AddScanStatus kIntegrated, kIntegratedAfterReset
 BELOW_UPDATE_THRESHOLDS = 2
-# mapper_node's own settings that the posterior filter uses; the rest of the node's (frames, map publication) mean
-# nothing without ROS.
+# mapper_node's own settings that the posterior filter uses, with the node's defaults (src/ros/param_loading.h); the
+# rest of the node's (frames, map publication) mean nothing without ROS.
 POSTERIOR_THRESHOLDS = {"posterior_update_threshold": 0.25, "occupied_change_threshold": 0.25}
 NODE_ONLY_OPTIONS = ("base_frame", "odom_frame", "map_frame", "map_update_interval", "transform_tolerance",
                      "throttle_scans")

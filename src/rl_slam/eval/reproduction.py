@@ -23,6 +23,7 @@ from rl_slam.agent.params import load_params
 from rl_slam.package_paths import shipped_dir
 
 from .report import BASELINE, DRIFTING_DIR, PERFECT_ODOMETRY_DIR, REWARDS, run_name, write_report
+from .training_run import MAP_SOURCES
 
 DEFAULT_CONFIG = shipped_dir("config") / "ddpg_td3.yaml"
 PROGRESS_PERIOD_S = 60.0
@@ -57,8 +58,8 @@ class ReproductionSettings:
     def __post_init__(self) -> None:
         if not self.seeds or self.steps < 1 or self.eval_episodes < 1 or self.max_actions < 1 or self.jobs < 1:
             raise ReproductionError("seeds must be given, and steps, eval_episodes, max_actions and jobs be >= 1")
-        if self.shaping_map not in ("rbpf", "ground-truth"):
-            raise ReproductionError(f"shaping_map must be rbpf or ground-truth, got '{self.shaping_map}'")
+        if self.shaping_map not in MAP_SOURCES:
+            raise ReproductionError(f"shaping_map must be one of {', '.join(MAP_SOURCES)}, got '{self.shaping_map}'")
 
 
 # Settings that change what a finished run means: a folder made with other values cannot be continued. "ddpg" is the

@@ -93,14 +93,15 @@ void rl_slam_mapper_best_pose(const rl_slam_mapper* mapper, double* pose) {
 }
 
 long long rl_slam_mapper_scans_integrated(const rl_slam_mapper* mapper) {
-  return mapper->mapper.Stats().num_scans_integrated;
+  return mapper->mapper.num_scans_integrated();
 }
 
 int rl_slam_mapper_update_posterior(rl_slam_mapper* mapper, double confidence_threshold,
                                     double occupied_change_threshold, double* confidence, int* num_occupied) {
   try {
-    const double map_confidence = mapper->mapper.Stats().map_confidence;
-    const core::DenseGrid grid = mapper->mapper.BestMap().ToDenseGrid();
+    const core::GridMap& best_map = mapper->mapper.BestMap();
+    const double map_confidence = best_map.MapConfidence();
+    const core::DenseGrid grid = best_map.ToDenseGrid();
     if (!mapper->posterior_filter.Passes(grid, map_confidence, confidence_threshold, occupied_change_threshold)) {
       return 0;
     }

@@ -10,27 +10,15 @@ import pytest
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, option_names, \
     status_name
+from rl_slam.env.wander import wander
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.world import load_world
 
 
 def drive(env, steps, seed=0):
-    """Wanders with random turns, turning on the spot in front of obstacles; restarts episodes as they end.
-    Returns the filter's and the odometry's position errors at every step."""
-    rng = np.random.default_rng(seed)
-    obs, _ = env.reset(seed=seed)
-    filter_errors, odometry_errors, map_terms = [], [], []
-    for _ in range(steps):
-        action = np.array([0.0, 1.0]) if obs[15:25].min() < 0.4 else np.array([0.8, rng.uniform(-1.0, 1.0)])
-        obs, _, terminated, truncated, info = env.step(action)
-        true_pose = env.simulator.pose
-        estimate, odometry = env.map_source.pose(env.simulator), env.simulator.odometry.pose
-        filter_errors.append(math.hypot(estimate[0] - true_pose[0], estimate[1] - true_pose[1]))
-        odometry_errors.append(math.hypot(odometry[0] - true_pose[0], odometry[1] - true_pose[1]))
-        map_terms.append(info["terms"].map_term)
-        if terminated or truncated:
-            obs, _ = env.reset()
-    return np.array(filter_errors), np.array(odometry_errors), np.array(map_terms)
+    """The filter's and the odometry's position errors and the map term at every step of a wander."""
+    filter_errors, odometry_errors, infos = zip(*wander(env, steps, seed))
+    return np.array(filter_errors), np.array(odometry_errors), np.array([info["terms"].map_term for info in infos])
 
 
 @pytest.fixture

@@ -113,6 +113,7 @@ class RbpfMapper {
   }
   // Computes the map confidence of the best map (cost linear in map size).
   MapperStats Stats() const;
+  int64_t num_scans_integrated() const { return num_scans_integrated_; }
   const MapperOptions& options() const { return options_; }
 
  private:

@@ -3,6 +3,7 @@
 import csv
 import dataclasses
 import json
+import time
 
 import numpy as np
 import pytest
@@ -157,3 +158,25 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
         run_reproduction(tmp_path, dataclasses.replace(settings, steps=300), log=lines.append)
     with pytest.raises(ReproductionError, match=r"other settings \(shaping_map\)"):
         run_reproduction(tmp_path, dataclasses.replace(settings, shaping_map="ground-truth"), log=lines.append)
+
+
+def test_a_stage_killed_midway_keeps_its_wall_time_in_the_total(tmp_path, monkeypatch):
+    import rl_slam.eval.reproduction as reproduction
+
+    settings_file = tmp_path / "settings.json"
+    seen_while_running = []
+
+    def killed_training(*_):
+        time.sleep(0.3)
+        seen_while_running.append(json.loads(settings_file.read_text())["stage_wall_time_s"]["training"])
+        raise KeyboardInterrupt  # what a SIGKILL would leave is the last periodic write, seen above
+
+    monkeypatch.setattr(reproduction, "STAGE_CLOCK_PERIOD_S", 0.05)
+    monkeypatch.setattr(reproduction, "_train_all", killed_training)
+    settings = ReproductionSettings(seeds=(0,), steps=200, worlds=("Env-2",), eval_episodes=2)
+    for _ in range(2):
+        with pytest.raises(KeyboardInterrupt):
+            run_reproduction(tmp_path, settings, "test", log=lambda line: None)
+    first, second = seen_while_running  # the second invocation adds to the first's time
+    assert first >= 0.15 and second >= first + 0.25
+    assert json.loads(settings_file.read_text())["stage_wall_time_s"]["training"] >= second

@@ -12,6 +12,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -27,6 +28,7 @@ from .training_run import MAP_SOURCES
 
 DEFAULT_CONFIG = shipped_dir("config") / "ddpg_td3.yaml"
 PROGRESS_PERIOD_S = 60.0
+STAGE_CLOCK_PERIOD_S = 60.0
 
 
 class ReproductionError(RuntimeError):
@@ -80,13 +82,42 @@ def run_reproduction(root: Path, settings: ReproductionSettings, command: str = 
               ("evaluation", lambda: _evaluate_all(root, settings, log)),
               ("sequence", lambda: _drive_sequences(root, settings, log))]
     for name, stage in stages:
-        started = time.monotonic()
-        stage()
-        record["stage_wall_time_s"][name] = record["stage_wall_time_s"].get(name, 0.0) + time.monotonic() - started
-        _write_json(root / "settings.json", record)
+        with _StageClock(root / "settings.json", record, name):
+            stage()
     report = write_report(root)
     log(f"reproduce: report written to {report}")
     return report
+
+
+class _StageClock:
+    """Adds a stage's wall time to settings.json while it runs (every STAGE_CLOCK_PERIOD_S) and when it ends, so that
+    the time of an invocation killed mid-stage still counts in the report's total."""
+
+    def __init__(self, path: Path, record: Dict[str, Any], stage: str) -> None:
+        self._path, self._record, self._stage = path, record, stage
+        self._before = record["stage_wall_time_s"].get(stage, 0.0)
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._tick, name=f"stage clock ({stage})", daemon=True)
+
+    def __enter__(self) -> "_StageClock":
+        self._started = time.monotonic()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc_info: Any) -> None:
+        self._stop.set()
+        self._thread.join()
+        self._write()
+
+    def _tick(self) -> None:
+        while not self._stop.wait(STAGE_CLOCK_PERIOD_S):
+            self._write()
+
+    def _write(self) -> None:
+        with self._lock:
+            self._record["stage_wall_time_s"][self._stage] = self._before + time.monotonic() - self._started
+            _write_json(self._path, self._record)
 
 
 def _open_settings(root: Path, settings: ReproductionSettings, ddpg: Dict[str, Any], command: str,

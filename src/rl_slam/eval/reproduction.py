@@ -97,7 +97,6 @@ class _StageClock:
         self._path, self._record, self._stage = path, record, stage
         self._before = record["stage_wall_time_s"].get(stage, 0.0)
         self._stop = threading.Event()
-        self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._tick, name=f"stage clock ({stage})", daemon=True)
 
     def __enter__(self) -> "_StageClock":
@@ -114,10 +113,9 @@ class _StageClock:
         while not self._stop.wait(STAGE_CLOCK_PERIOD_S):
             self._write()
 
-    def _write(self) -> None:
-        with self._lock:
-            self._record["stage_wall_time_s"][self._stage] = self._before + time.monotonic() - self._started
-            _write_json(self._path, self._record)
+    def _write(self) -> None:  # never concurrent: __exit__ joins the ticking thread first
+        self._record["stage_wall_time_s"][self._stage] = self._before + time.monotonic() - self._started
+        _write_json(self._path, self._record)
 
 
 def _open_settings(root: Path, settings: ReproductionSettings, ddpg: Dict[str, Any], command: str,

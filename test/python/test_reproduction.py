@@ -139,8 +139,11 @@ def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tm
     assert "training 0 of 2 runs (2 already done)" in lines[0]
     assert not any("evaluation" in line or "sequence in" in line for line in lines)
     assert {p: p.stat().st_mtime_ns for p in checkpoints} == checkpoints
+    for checkpoint in checkpoints:  # a finished folder kept without its checkpoints, as results/ keeps them
+        checkpoint.unlink()
 
-    # A result made with another network (or before results recorded theirs) is made again; the others are kept.
+    # A result made with another network (or before results recorded theirs) is made again, from the run's
+    # actor.pt; the others are kept.
     stale = tmp_path / "eval" / "shaped-seed0" / "Env-2" / "summary.json"
     fingerprint = json.loads(stale.read_text())["policy"]
     assert fingerprint.startswith("actor sha256:")

@@ -237,12 +237,14 @@ def _last_line(path: Path) -> str:
 def _policies(root: Path, settings: ReproductionSettings) -> List[Tuple[str, Callable[[], Any]]]:
     from .runner import ActorPolicy, BaselinePolicy, load_actor
 
+    # Each run's delivered actor.pt (the checkpoint's policy), so that a folder kept without its checkpoints (as the
+    # committed ones are) still evaluates, and skips what it evaluated before.
     policies: List[Tuple[str, Callable[[], Any]]] = []
     for seed in settings.seeds:
         for reward in REWARDS:
             name = run_name(reward, seed)
-            checkpoint = root / "train" / name / "checkpoint.pt"
-            policies.append((name, lambda c=checkpoint: ActorPolicy(load_actor(c))))
+            actor = root / "train" / name / "actor.pt"
+            policies.append((name, lambda a=actor: ActorPolicy(load_actor(a, settings.config))))
     policies.append((BASELINE, BaselinePolicy))
     return policies
 

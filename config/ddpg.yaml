@@ -26,4 +26,4 @@ n_step: 1                  # the paper: one-step TD targets
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)
-updates_per_step: 1
+updates_per_step: 1        # gradient updates per step (0.5: one every second step)

@@ -310,6 +310,9 @@ def test_params_file_overrides_and_rejects_unknown_keys(tmp_path):
         load_params(path)
     with pytest.raises(ValueError, match="batch_size must be int"):
         load_params(None, batch_size=3.5)
+    assert load_params(None, updates_per_step=2).updates_per_step == 2.0
+    with pytest.raises(ValueError, match="updates_per_step must be a positive number"):
+        load_params(None, updates_per_step=0)
 
 
 def test_ddpg_learns_pendulum():

@@ -1,4 +1,6 @@
 import csv
+import dataclasses
+import math
 import threading
 from concurrent.futures import Future
 
@@ -6,7 +8,7 @@ import torch
 
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
-from rl_slam.agent.train import train
+from rl_slam.agent.train import train, updates_due
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.eval.metrics import summarise
 from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
@@ -180,3 +182,16 @@ def test_resumed_run_validates_as_an_uninterrupted_one(tmp_path):
     # The 4-episode run validated once more at its end (its checkpoint holds that); the schedule goes on by steps.
     assert [v for v in resumed["validations"] if v["episode"] != 4] == straight["validations"]
     assert resumed["validated"] == straight["validated"]
+
+
+def test_updates_per_step_below_and_above_one_spreads_the_updates_evenly(tmp_path):
+    assert [updates_due(0.5, s) for s in range(6)] == [0, 1, 0, 1, 0, 1]
+    assert [updates_due(2.0, s) for s in range(3)] == [2, 2, 2]
+    for ratio in (0.5, 2.0):
+        env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+        agent = DDPGAgent(44, dataclasses.replace(PARAMS, updates_per_step=ratio), seed=0)
+        counters = train(env, agent, 3, tmp_path / str(ratio), seed=4, log=lambda _: None)
+        env.close()
+        # Updates begin at the step the buffer holds learning_starts transitions.
+        starts = PARAMS.learning_starts
+        assert agent.updates == math.floor(counters["env_steps"] * ratio) - math.floor(starts * ratio) > 0

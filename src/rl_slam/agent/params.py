@@ -60,10 +60,13 @@ class DDPGParams:
     learning_starts: int = 1000
     """Environment steps taken with uniformly random actions before the first update (ours: the paper does not
     say how its buffer was first filled)."""
-    updates_per_step: int = 1
+    updates_per_step: float = 1.0
+    """Gradient updates per environment step once learning started: 2 takes two at every step, 0.5 one at every
+    second step (the updates of a step are those that bring the count to floor(steps * this))."""
 
     def __post_init__(self) -> None:
-        for name in ("actor_lr", "critic_lr", "tau", "gamma", "max_linear_speed", "max_angular_speed"):
+        for name in ("actor_lr", "critic_lr", "tau", "gamma", "max_linear_speed", "max_angular_speed",
+                     "updates_per_step"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive number, got {value}")

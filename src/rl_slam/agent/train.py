@@ -45,11 +45,12 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     run that validated in place. A validation that fails is logged and leaves actor.pt as it was. Without
     `validate`, or where no validation succeeded, actor.pt is the policy at the end.
 
-    The DDPG update of each step learns on a worker thread while the environment executes the step's action (the
-    simulator, mapper and reward server of a ROS stack then work on the other core); meanwhile this thread
-    prepares the next update's batch and TD targets (DDPGAgent.prepare_update), so the targets are one soft update
-    (tau) older than a sequential update's. Each update's batch is drawn from the buffer as it was before the
-    step's transition, and in a fixed order with the other random draws, so a run is repeatable."""
+    A step's DDPG updates (params.updates_per_step of them on average: updates_due) learn on a worker thread while
+    the environment executes the step's action (the simulator, mapper and reward server of a ROS stack then work
+    on the other core); meanwhile this thread prepares the next step's batches and TD targets
+    (DDPGAgent.prepare_update), so the targets are one soft update (tau) older than a sequential update's. Each
+    update's batch is drawn from the buffer as it was before the step's transition, and in a fixed order with the
+    other random draws, so a run is repeatable."""
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates' learning (on the worker,
@@ -112,9 +113,12 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 action = agent.act(state, explore=True)
             timing["policy"] += time.perf_counter() - clock
             update = None
+            due = 0
             if len(agent.buffer) >= max(params.learning_starts, params.batch_size):
-                if not prepared:  # the first update of an episode
-                    prepared = _timed_preparation(agent, params.updates_per_step, timing)
+                due = updates_due(params.updates_per_step, counters["env_steps"])
+            if due:
+                if not prepared:  # the first update of an episode, or the last step took none
+                    prepared = _timed_preparation(agent, due, timing)
                 update = learner.submit(_timed_learning, agent, prepared)
             clock = time.perf_counter()
             next_state, reward, terminated, truncated, info = env.step(action)
@@ -129,7 +133,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             prepared = []
             if update is not None:
                 if not done:  # an episode's end drains the pipeline: a checkpoint holds no prepared batch
-                    prepared = _timed_preparation(agent, params.updates_per_step, timing)
+                    prepared = _timed_preparation(
+                        agent, updates_due(params.updates_per_step, counters["env_steps"]), timing)
                 clock = time.perf_counter()
                 new_losses, busy, busy_cpu = update.result()
                 timing["learner_wait"] += time.perf_counter() - clock
@@ -230,6 +235,12 @@ def _record_validation(pending: _PendingValidation, counters: Dict[str, Any], ou
     log(f"validation at {entry['env_steps']} steps (episode {entry['episode']}): success "
         f"{entry['success_ratio']:.0%}; {verdict}")
     return waited
+
+
+def updates_due(updates_per_step: float, env_steps: int) -> int:
+    """The updates of the step taken after `env_steps` steps: those that bring the count to floor(steps * ratio),
+    so a ratio below 1 spreads them evenly (0.5: every second step) and a resumed run keeps to the same steps."""
+    return math.floor((env_steps + 1) * updates_per_step) - math.floor(env_steps * updates_per_step)
 
 
 def _timed_preparation(agent: DDPGAgent, count: int, timing: Dict[str, float]) -> List[PreparedBatch]:

@@ -42,6 +42,12 @@ apt_packages=(
   python3-actionlib python3-actionlib-msgs python3-move-base-msgs
   python3-numpy python3-yaml python3-venv python3-dev python3-pip
 )
+if [ "$debian_major" = 13 ]; then
+  # Python 3.13 has no torch wheel here: Debian's CPU torch. It multiplies through libblas.so.3, which without a
+  # recommended package is the reference BLAS (an update 16x slower); OpenBLAS's serial build keeps the one thread
+  # per process that configure_torch() sets.
+  apt_packages+=(python3-torch libopenblas0-serial)
+fi
 apt_stamp="$stamp_dir/apt-$(printf '%s\n' "${apt_packages[@]}" | sha1sum | cut -c1-12)"
 if [ ! -e "$apt_stamp" ]; then
   log "installing Debian packages (${#apt_packages[@]})"
@@ -66,9 +72,9 @@ if [ ! -e "$pip_stamp" ]; then
     log "installing torch 2.13.0 (CPU) and the Python requirements"
     "$py" -m pip install -q torch==2.13.0
   else
-    # Python 3.13: Debian's CPU torch; pybullet has no cp313 wheel and is built from source (~7 min).
-    log "installing python3-torch from Debian and building pybullet from source"
-    apt-get install -y -qq --no-install-recommends python3-torch >/dev/null
+    # Python 3.13: Debian's torch (with the packages above); pybullet has no cp313 wheel and is built from source
+    # (~7 min).
+    log "building pybullet from source"
     CFLAGS="-Wno-error=incompatible-pointer-types" "$py" -m pip install -q --no-binary pybullet pybullet
   fi
   "$py" -m pip install -q -r "$repo_dir/tools/requirements.txt"

@@ -1,5 +1,8 @@
 import dataclasses
 import math
+import os
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +19,20 @@ from rl_slam.eval.runner import load_actor, policy_agent
 from rl_slam.sim.lidar import AGENT_LIDAR
 
 configure_torch()
+ENV_SH = Path(__file__).resolve().parents[2] / "tools" / "env.sh"
 SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_starts=16)
+
+
+def test_the_set_up_environment_keeps_blas_to_one_thread():
+    """A threaded OpenBLAS (numpy's wheel; Debian 13's torch with libopenblas0-pthread) starts a thread per core
+    that configure_torch() does not govern; tools/env.sh, which the README's commands source, stops it."""
+    environment = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    count = "import os, numpy, torch; print(len(os.listdir('/proc/self/task')))"
+    shell = subprocess.run(["bash", "-c", f'source "{ENV_SH}" && exec python3 -c "{count}"'],
+                           env=environment, capture_output=True, text=True, timeout=60)
+    if shell.returncode != 0:
+        pytest.skip(f"tools/env.sh needs the set-up's workspace: {shell.stderr.strip()[-200:]}")
+    assert shell.stdout.split()[-1] == "1"
 
 
 def test_networks_have_the_papers_shape_and_ranges():

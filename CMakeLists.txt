@@ -98,6 +98,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate_node
   scripts/mapper_probe
   scripts/move_base_server_node
+  scripts/policy_navigator_node
   scripts/render_worlds
   scripts/reproduce
   scripts/reward_landscape
@@ -132,6 +133,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/train_launch.test)
   # evaluate.launch: the baseline through the move_base action on a few Env-2 targets; a goal cancelled mid-way.
   add_rostest(test/ros/evaluate_launch.test)
+  # policy_navigator_node: a trained policy on the realtime bridge's 360-degree scan and tf, through move_base.
+  add_rostest(test/ros/policy_navigator.test)
   # ROS-free Python cores (simulator, reward, agent): pytest, no roscore. Two workers (pytest-xdist): the learning
   # test takes one for its minutes while the other runs the rest; more would only add torch imports.
   set(pytest_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-python.xml)

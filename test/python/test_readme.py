@@ -20,6 +20,7 @@ PARAMETER_CLASSES = [
     ("src/rl_slam/nodes/reward_server.py", "RewardServerParams", "~"),
     ("src/rl_slam/nodes/ddpg_agent.py", "AgentNodeParams", "~"),
     ("src/rl_slam/nodes/move_base_server.py", "MoveBaseServerParams", "~"),
+    ("src/rl_slam/nodes/policy_navigator.py", "PolicyNavigatorParams", "~"),
     ("src/rl_slam/nodes/evaluator.py", "EvaluatorParams", "~"),
 ]
 

@@ -10,7 +10,8 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 def test_cores_import_without_rospy():
     code = ("import sys; sys.path.insert(0, %r)\n"
             "for name in ('rospy', 'rosgraph', 'rl_slam.msg', 'rl_slam.srv', 'tf2_ros'): sys.modules[name] = None\n"
-            "import rl_slam.sim.world, rl_slam.sim.simulator, rl_slam.sim.navigation, rl_slam.sim.render\n" % str(SRC))
+            "import rl_slam.sim.world, rl_slam.sim.simulator, rl_slam.sim.navigation, rl_slam.sim.render\n"
+            "import rl_slam.deploy.scan_adapter, rl_slam.deploy.navigator\n" % str(SRC))
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
 

@@ -2,6 +2,7 @@ import dataclasses
 import math
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +20,8 @@ from rl_slam.eval.runner import load_actor, policy_agent
 from rl_slam.sim.lidar import AGENT_LIDAR
 
 configure_torch()
-ENV_SH = Path(__file__).resolve().parents[2] / "tools" / "env.sh"
+REPO = Path(__file__).resolve().parents[2]
+ENV_SH = REPO / "tools" / "env.sh"
 SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_starts=16)
 
 
@@ -33,6 +35,20 @@ def test_the_set_up_environment_keeps_blas_to_one_thread():
     if shell.returncode != 0:
         pytest.skip(f"tools/env.sh needs the set-up's workspace: {shell.stderr.strip()[-200:]}")
     assert shell.stdout.split()[-1] == "1"
+
+
+def test_configured_torch_leaves_numpy_no_subnormal_warning():
+    """Flushing denormals before numpy has worked out float32's limits made Debian 13's numpy warn twice in every
+    process that trains or evaluates."""
+    code = ("import sys; sys.path.insert(0, %r)\n"
+            "import numpy, gymnasium\n"
+            "from rl_slam.agent.ddpg import configure_torch\n"
+            "configure_torch()\n"
+            "gymnasium.spaces.Box(numpy.zeros(2, numpy.float32), numpy.ones(2, numpy.float32))\n"
+            "numpy.finfo(numpy.float32), numpy.finfo(numpy.float64)\n" % str(REPO / "src"))
+    result = subprocess.run([sys.executable, "-W", "error::UserWarning", "-c", code], capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr[-500:]
 
 
 def test_networks_have_the_papers_shape_and_ranges():

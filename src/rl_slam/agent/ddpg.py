@@ -45,6 +45,9 @@ def configure_torch() -> None:
     matrix products allowed to round their inputs to bfloat16, accumulating in float32, where the CPU multiplies
     bfloat16 natively (AMX, AVX512-BF16): updates about 10 % faster here (README "Training"); no change elsewhere."""
     torch.set_num_threads(1)
+    # numpy works out a float type's limits on first use; after the flush the smallest subnormal reads 0, which
+    # Debian 13's numpy warns about in every process (gymnasium's spaces ask): work them out before it.
+    np.finfo(np.float32), np.finfo(np.float64)
     torch.set_flush_denormal(True)
     torch.set_float32_matmul_precision("medium")
 

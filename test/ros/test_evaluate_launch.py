@@ -13,13 +13,13 @@ import unittest
 from pathlib import Path
 from types import SimpleNamespace
 
-import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import Point, Pose2D, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from geometry_msgs.msg import Twist
+from move_base_msgs.msg import MoveBaseGoal
 
+from bridge_client import LatestMessages, action_client, start_episode  # test/ros/bridge_client.py
 from own_master import roslaunch  # test/ros/own_master.py
 from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 
@@ -47,31 +47,15 @@ class MoveBaseActionTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("evaluate_launch_test")
         cls.targets = targets_for(load_world("Env-2"), ROSBOT)
-        cls.lock = threading.Lock()
-        cls.latest = {}
-        rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, cls._store, "status", queue_size=10)
-        rospy.Subscriber("cmd_vel", Twist, cls._store, "cmd_vel", queue_size=10)
+        cls.latest = LatestMessages()
+        cls.latest.subscribe("sim_bridge/episode_status", EpisodeStatus, "status")
+        cls.latest.subscribe("cmd_vel", Twist, "cmd_vel")
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=TIMEOUT)
         cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
-        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        # wait_for_server's timeout runs on simulated time, which stands still in lockstep: bound it on the wall.
-        waiter = threading.Thread(target=cls.client.wait_for_server, daemon=True)
-        waiter.start()
-        waiter.join(TIMEOUT)
-        assert not waiter.is_alive(), "no move_base action server"
-
-    @classmethod
-    def _store(cls, msg, key):
-        with cls.lock:
-            cls.latest[key] = msg
+        cls.client = action_client("move_base", TIMEOUT)
 
     def start_episode(self, pair):
-        response = self.reset(set_start=True, start=Pose2D(*pair.start), set_goal=True,
-                              goal=Point(pair.goal[0], pair.goal[1], 0.0))
-        self.assertTrue(response.success, response.message)
-        self.assertTrue(wait_for(lambda: self.latest.get("status") is not None
-                                 and self.latest["status"].episode == response.episode))
-        return self.latest["status"]
+        return start_episode(self.reset, self.latest, pair, TIMEOUT)
 
     def goal(self, pair, frame, stamp):
         goal = MoveBaseGoal()

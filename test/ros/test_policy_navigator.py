@@ -8,14 +8,14 @@ import threading
 import time
 import unittest
 
-import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import Point, Pose2D, PoseStamped, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from geometry_msgs.msg import PoseStamped, Twist
+from move_base_msgs.msg import MoveBaseGoal
 from sensor_msgs.msg import LaserScan
 
+from bridge_client import LatestMessages, action_client, start_episode  # test/ros/bridge_client.py
 from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.eval.targets import targets_for
@@ -28,16 +28,6 @@ SHORT_PAIR = 81
 """An Env-1 target the committed policy reached in 42 actions in its evaluation."""
 LONGER_PAIR = 1
 """One it needed 189 actions for: time to cancel it mid-way."""
-
-
-def action_client(name):
-    client = actionlib.SimpleActionClient(name, MoveBaseAction)
-    # wait_for_server's own timeout runs on simulated time: bound it on the wall clock.
-    waiter = threading.Thread(target=client.wait_for_server, daemon=True)
-    waiter.start()
-    waiter.join(WARM_UP_TIMEOUT)
-    assert not waiter.is_alive(), f"no {name} action server"
-    return client
 
 
 def goal_at(xy, frame):
@@ -53,28 +43,18 @@ class PolicyNavigatorTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("policy_navigator_test")
         cls.targets = targets_for(load_world("Env-1"), ROSBOT)
-        cls.lock = threading.Lock()
-        cls.latest = {}
-        rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, cls._store, "status", queue_size=10)
-        rospy.Subscriber("cmd_vel", Twist, cls._store, "cmd_vel", queue_size=10)
-        rospy.Subscriber("policy_navigator/policy_scan", LaserScan, cls._store, "policy_scan", queue_size=10)
+        cls.latest = LatestMessages()
+        cls.latest.subscribe("sim_bridge/episode_status", EpisodeStatus, "status")
+        cls.latest.subscribe("cmd_vel", Twist, "cmd_vel")
+        cls.latest.subscribe("policy_navigator/policy_scan", LaserScan, "policy_scan")
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=WARM_UP_TIMEOUT)
         cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
-        cls.client = action_client("move_base")
+        cls.client = action_client("move_base", WARM_UP_TIMEOUT)
         cls.simple_goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
-
-    @classmethod
-    def _store(cls, msg, key):
-        with cls.lock:
-            cls.latest[key] = msg
 
     def start_episode(self, pair):
         """The bridge's episode at the pair's start with its goal (the bridge holds the robot once it is reached)."""
-        response = self.reset(set_start=True, start=Pose2D(*pair.start), set_goal=True,
-                              goal=Point(pair.goal[0], pair.goal[1], 0.0))
-        self.assertTrue(response.success, response.message)
-        self.assertTrue(wait_for(lambda: self.latest.get("status") is not None
-                                 and self.latest["status"].episode == response.episode, WARM_UP_TIMEOUT))
+        start_episode(self.reset, self.latest, pair, WARM_UP_TIMEOUT)
 
     def stopped(self):
         twist = self.latest.get("cmd_vel")
@@ -117,7 +97,7 @@ class PolicyNavigatorTest(unittest.TestCase):
 
     def test_without_a_usable_scan_a_goal_is_aborted_and_says_why(self):
         """The second navigator's scan topic: silent, then an old scan, then a fresh one of a 90-degree scanner."""
-        client = action_client("silent/move_base")
+        client = action_client("silent/move_base", WARM_UP_TIMEOUT)
         fake_scan = rospy.Publisher("nobody/scan", LaserScan, queue_size=1, latch=True)
 
         def aborted_with(text):

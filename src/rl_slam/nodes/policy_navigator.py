@@ -35,8 +35,8 @@ from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.odometry import Pose2D
 from rl_slam.sim.robot import get_robot
 
-TRANSFORM_WAIT_S = 1.0
-"""How long a goal waits for a transform it needs before it is aborted."""
+CONNECT_WAIT_S = 1.0
+"""How long a goal waits for a transform it needs, and an RViz goal for the action's connection, before giving up."""
 
 
 @dataclass(frozen=True)
@@ -51,9 +51,11 @@ class PolicyNavigatorParams:
     global_frame: str = "odom"
     """Frame the goal is held in and the pose is read in (odom: map-less; map: with a localizer running)."""
     base_frame: str = "base_link"
+    """The robot's frame."""
     control_rate: float = 10.0
     """Hz: the simulator's 10 Hz, the rate the policy was trained at."""
     goal_tolerance: float = 0.2
+    """Distance (m) from the goal for success: the simulator's d_min."""
     max_duration: float = 120.0
     """Seconds after which a goal is aborted; 0: none."""
     input_timeout: float = 0.5
@@ -100,7 +102,7 @@ class PolicyNavigatorNode:
 
     def _simple_goal(self, target: PoseStamped) -> None:
         """RViz's 2D Nav Goal, as move_base takes it: a new action goal, which preempts the running one."""
-        if not self._own_client.wait_for_server(rospy.Duration(TRANSFORM_WAIT_S)):
+        if not self._own_client.wait_for_server(rospy.Duration(CONNECT_WAIT_S)):
             rospy.logwarn("policy_navigator: move_base_simple/goal dropped: the action server is not connected yet")
             return
         self._own_client.send_goal(MoveBaseGoal(target_pose=target))
@@ -173,7 +175,7 @@ class PolicyNavigatorNode:
             raise InputError(f"no frame_id: a pose in which frame? ({self.params.global_frame} or one tf links "
                              f"to it)")
         try:
-            t = self._tf.lookup_transform(target, source, rospy.Time(0), rospy.Duration(TRANSFORM_WAIT_S))
+            t = self._tf.lookup_transform(target, source, rospy.Time(0), rospy.Duration(CONNECT_WAIT_S))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
                 tf2_ros.TimeoutException) as exc:
             raise InputError(f"no transform {target} -> {source}: {exc}") from None

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """policy_navigator_node with a trained policy on the realtime bridge: a goal reached through the move_base action,
 RViz's move_base_simple/goal preempted by a cancel, a goal in a frame tf does not know, a scan that never comes,
-comes late or from a scanner too narrow for the policy."""
+comes late, from a scanner too narrow for the policy or without a frame."""
 
 import math
 import threading
@@ -96,7 +96,8 @@ class PolicyNavigatorTest(unittest.TestCase):
         self.assertIn("no transform odom -> nowhere", self.client.get_goal_status_text())
 
     def test_without_a_usable_scan_a_goal_is_aborted_and_says_why(self):
-        """The second navigator's scan topic: silent, then an old scan, then a fresh one of a 90-degree scanner."""
+        """The second navigator's scan topic: silent, then an old scan, then fresh ones of a 90-degree scanner, with
+        and then without a frame."""
         client = action_client("silent/move_base", WARM_UP_TIMEOUT)
         fake_scan = rospy.Publisher("nobody/scan", LaserScan, queue_size=1, latch=True)
 
@@ -135,6 +136,8 @@ class PolicyNavigatorTest(unittest.TestCase):
         publisher.start()
         try:
             aborted_with("covers 20 of the policy's 40 beams")
+            narrow.header.frame_id = ""
+            aborted_with("scan on /nobody/scan: an empty frame_id, where a frame tf links to base_link is needed")
         finally:
             stop_publishing.set()
             publisher.join()

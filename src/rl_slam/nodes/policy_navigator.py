@@ -172,8 +172,7 @@ class PolicyNavigatorNode:
     def _transform(self, target: str, source: str) -> Tuple[float, float, Any, rospy.Time]:
         """(x, y, rotation, stamp) of `source` in `target`, the latest there is."""
         if not source:
-            raise InputError(f"no frame_id: a pose in which frame? ({self.params.global_frame} or one tf links "
-                             f"to it)")
+            raise InputError(f"an empty frame_id, where a frame tf links to {target} is needed")
         try:
             t = self._tf.lookup_transform(target, source, rospy.Time(0), rospy.Duration(CONNECT_WAIT_S))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
@@ -222,7 +221,10 @@ class PolicyNavigatorNode:
         key = (scan.header.frame_id, scan.angle_min, scan.angle_increment, len(scan.ranges), scan.range_min,
                scan.range_max)
         if self._adapter is None or self._adapter[0] != key:
-            x, y, q, _ = self._transform(self.params.base_frame, scan.header.frame_id)
+            try:
+                x, y, q, _ = self._transform(self.params.base_frame, scan.header.frame_id)
+            except InputError as exc:
+                raise InputError(f"scan on {self._scan_topic}: {exc}") from None
             rotation = _rotation_matrix(q)[:2, :2]
             try:
                 adapter = ScanAdapter(ScanGeometry(scan.angle_min, scan.angle_increment, len(scan.ranges),

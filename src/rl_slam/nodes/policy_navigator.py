@@ -136,7 +136,7 @@ class PolicyNavigatorNode:
             twist = Twist()
             twist.linear.x, twist.angular.z = self.navigator.command(policy_ranges, pose, velocity)
             self._cmd.publish(twist)
-            self._publish_feedback(pose, stamp, policy_ranges)
+            self._publish_progress(pose, stamp, policy_ranges)
             try:
                 rate.sleep()
             except rospy.ROSTimeMovedBackwardsException:  # a simulator or bag restarted its clock
@@ -153,7 +153,8 @@ class PolicyNavigatorNode:
             rospy.logwarn("policy_navigator: goal aborted: %s", text)
             self._server.set_aborted(MoveBaseResult(), text)
 
-    def _publish_feedback(self, pose: Pose2D, stamp: rospy.Time, policy_ranges: np.ndarray) -> None:
+    def _publish_progress(self, pose: Pose2D, stamp: rospy.Time, policy_ranges: np.ndarray) -> None:
+        """The action's feedback, and what the policy saw on ~policy_scan."""
         feedback = MoveBaseFeedback()
         feedback.base_position.header.frame_id = self.params.global_frame
         feedback.base_position.header.stamp = stamp

@@ -6,7 +6,7 @@ import threading
 import actionlib
 import rospy
 from geometry_msgs.msg import Point, Pose2D
-from move_base_msgs.msg import MoveBaseAction
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
 from wall_clock import wait_for  # test/ros/wall_clock.py
 
@@ -56,3 +56,14 @@ def start_episode(reset, latest, pair, timeout):
     assert wait_for(lambda: latest.get("status") is not None and latest["status"].episode == response.episode,
                     timeout), f"no status of episode {response.episode}"
     return latest["status"]
+
+
+def move_base_goal(xy, frame, stamp=None):
+    """A MoveBaseGoal at (x, y) in `frame`; stamp None: zero, the latest transform."""
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = frame
+    if stamp is not None:
+        goal.target_pose.header.stamp = stamp
+    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = xy
+    goal.target_pose.pose.orientation.w = 1.0
+    return goal

@@ -17,9 +17,8 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Twist
-from move_base_msgs.msg import MoveBaseGoal
 
-from bridge_client import LatestMessages, action_client, start_episode  # test/ros/bridge_client.py
+from bridge_client import LatestMessages, action_client, move_base_goal, start_episode  # test/ros/bridge_client.py
 from own_master import roslaunch  # test/ros/own_master.py
 from wall_clock import TIMEOUT, wait_for  # test/ros/wall_clock.py
 
@@ -58,12 +57,7 @@ class MoveBaseActionTest(unittest.TestCase):
         return start_episode(self.reset, self.latest, pair, TIMEOUT)
 
     def goal(self, pair, frame, stamp):
-        goal = MoveBaseGoal()
-        goal.target_pose.header.frame_id = frame
-        goal.target_pose.header.stamp = stamp
-        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = pair.goal
-        goal.target_pose.pose.orientation.w = 1.0
-        return goal
+        return move_base_goal(pair.goal, frame, stamp)
 
     def test_feedback_then_cancel_stops_the_robot(self):
         pair = self.targets.pairs[LONG_PAIR]

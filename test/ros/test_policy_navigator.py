@@ -12,10 +12,9 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, Twist
-from move_base_msgs.msg import MoveBaseGoal
 from sensor_msgs.msg import LaserScan
 
-from bridge_client import LatestMessages, action_client, start_episode  # test/ros/bridge_client.py
+from bridge_client import LatestMessages, action_client, move_base_goal, start_episode  # test/ros/bridge_client.py
 from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.eval.targets import targets_for
@@ -28,14 +27,6 @@ SHORT_PAIR = 81
 """An Env-1 target the committed policy reached in 42 actions in its evaluation."""
 LONGER_PAIR = 1
 """One it needed 189 actions for: time to cancel it mid-way."""
-
-
-def goal_at(xy, frame):
-    goal = MoveBaseGoal()
-    goal.target_pose.header.frame_id = frame
-    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = xy
-    goal.target_pose.pose.orientation.w = 1.0
-    return goal
 
 
 class PolicyNavigatorTest(unittest.TestCase):
@@ -64,7 +55,7 @@ class PolicyNavigatorTest(unittest.TestCase):
         pair = self.targets.pairs[SHORT_PAIR]
         self.start_episode(pair)
         feedback, done = [], threading.Event()
-        self.client.send_goal(goal_at(pair.goal, "map"), done_cb=lambda *_: done.set(), feedback_cb=feedback.append)
+        self.client.send_goal(move_base_goal(pair.goal, "map"), done_cb=lambda *_: done.set(), feedback_cb=feedback.append)
         self.assertTrue(wait_for(done.is_set, 60.0), "no result within 60 s")
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_goal_status_text())
         self.assertIn("goal reached", self.client.get_goal_status_text())
@@ -91,7 +82,7 @@ class PolicyNavigatorTest(unittest.TestCase):
         self.assertEqual(self.latest["status"].outcome, EpisodeStatus.RUNNING)  # cancelled before the goal
 
     def test_a_goal_in_an_unknown_frame_is_aborted(self):
-        self.client.send_goal(goal_at((1.0, 0.0), "nowhere"))
+        self.client.send_goal(move_base_goal((1.0, 0.0), "nowhere"))
         self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED, TIMEOUT))
         self.assertIn("no transform odom -> nowhere", self.client.get_goal_status_text())
 
@@ -105,7 +96,7 @@ class PolicyNavigatorTest(unittest.TestCase):
             """A goal is aborted with `text`; retried while the navigator still holds the scan before (messages
             to a node take a moment, and a new subscriber's first ones longer)."""
             def answer():
-                client.send_goal(goal_at((1.0, 0.0), "odom"))
+                client.send_goal(move_base_goal((1.0, 0.0), "odom"))
                 self.assertTrue(wait_for(lambda: client.get_state() == GoalStatus.ABORTED, TIMEOUT))
                 return client.get_goal_status_text()
 

@@ -158,11 +158,13 @@ class SimBridgeTest(unittest.TestCase):
         self.step()
 
     def test_non_finite_command_stops_the_robot(self):
-        self.start_episode()
+        # A fixed start with open floor ahead: a random one (the episode index depends on how many resets set-up
+        # took) can end the episode within these steps, and a finished episode counts no more steps.
+        self.start_episode(set_start=True, start=Pose2D(-2.3, 0.0, 0.0), set_goal=True, goal=Point(2.3, 0.0, 0.0))
         for _ in range(5):
             self.step(0.25, 0.0)
         status = self.step(float("nan"), 0.0)
-        self.assertEqual(status.step, 6)
+        self.assertEqual((status.step, status.outcome), (6, EpisodeStatus.RUNNING))
         for _ in range(3):
             self.step(float("inf"), float("nan"))
         with self.lock:

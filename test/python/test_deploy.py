@@ -38,10 +38,9 @@ def test_the_policy_scanner_adapts_to_itself():
 
 
 def test_a_360_degree_scan_gives_what_the_simulated_policy_scanner_sees(make_sim):
-    """The simulator's 360-beam scanner, adapted, against the policy's scanner at the same poses (no noise): both
-    give each beam the nearest return over its sector, one from 1-degree rays, the other from its 5 rays, so they
-    agree within 5 cm on all but a few beams, where one ray set grazes a corner the other misses (measured: 3 of
-    800; the policy's scanner with one ray per beam: 111)."""
+    """The simulator's 360-beam scanner, adapted, against its 40-beam one at the same poses (no noise): the nearest
+    return of a sector is never farther than the ray at the sector's centre (a wall seen obliquely within the
+    sector's half-width: millimetres), and most beams agree within centimetres."""
     world = load_world("Env-1")
     sim = make_sim(world, lidars={"agent": replace(AGENT_LIDAR, noise_std=0.0),
                                   "mapper": replace(MAPPER_LIDAR, noise_std=0.0)}, odometry_noise=PERFECT_ODOMETRY)
@@ -52,8 +51,9 @@ def test_a_360_degree_scan_gives_what_the_simulated_policy_scanner_sees(make_sim
         policy_view = to_observation(sim.scan("agent"), AGENT_LIDAR)
         adapted = to_observation(adapter.adapt(sim.scan("mapper")), AGENT_LIDAR)
         differences.append(adapted - policy_view)
-    difference = np.abs(np.concatenate(differences))
-    assert np.median(difference) < 0.002 and np.mean(difference < 0.05) > 0.99
+    difference = np.concatenate(differences)
+    assert difference.max() < 0.01
+    assert np.median(np.abs(difference)) < 0.01 and np.mean(np.abs(difference) < 0.05) > 0.8
 
 
 def test_a_scanner_mounted_elsewhere_turned_or_upside_down_sees_the_same_points():

@@ -1,5 +1,4 @@
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -68,26 +67,6 @@ def test_agent_lidar_is_the_papers_view():
     assert (AGENT_LIDAR.min_range, AGENT_LIDAR.max_range) == (0.2, 2.0)
 
 
-@pytest.mark.parametrize("pose", [(0.0, 0.0, 0.0), (-0.4, -0.6, 2.0), (1.5, 1.1, -2.4)])
-def test_a_beam_reports_the_nearest_of_the_rays_over_its_sector(box_room, make_sim, pose):
-    sector = LidarParams(num_beams=9, fov=math.pi, min_range=0.05, max_range=10.0, noise_std=0.0, rays_per_beam=5)
-    single = replace(sector, rays_per_beam=1)
-    sim = make_sim(box_room, lidars={"sector": sector, "single": single})
-    sim.teleport(pose)
-    laser = sim.lidars["sector"]
-    c, s = math.cos(pose[2]), math.sin(pose[2])
-    origin = (pose[0] + c * laser.mount_xy[0] - s * laser.mount_xy[1],
-              pose[1] + s * laser.mount_xy[0] + c * laser.mount_xy[1])
-    rays = sector.ray_angles()
-    assert rays.shape == (9, 5)
-    np.testing.assert_allclose(rays[:, 2], sector.angles())  # an odd count includes the beam's own direction
-    np.testing.assert_allclose(np.ptp(rays, axis=1), 0.8 * sector.angle_increment)
-    expected = analytic_ranges(box_room, origin, pose[2], rays.ravel()).reshape(rays.shape).min(axis=1)
-    measured = sim.scan("sector")
-    np.testing.assert_allclose(measured, expected, atol=1.5e-3)
-    assert np.all(measured <= sim.scan("single") + 1e-9)
-
-
 def test_full_circle_scan_does_not_repeat_its_first_beam():
     params = LidarParams(num_beams=360, fov=2 * math.pi)
     assert params.angle_increment == pytest.approx(math.radians(1.0))
@@ -120,7 +99,7 @@ def test_gaussian_noise_has_the_configured_spread(box_room, make_sim):
 
 @pytest.mark.parametrize("kwargs, message", [
     ({"num_beams": 0}, "num_beams"), ({"fov": 7.0}, "fov"), ({"min_range": 3.0, "max_range": 2.0}, "min_range"),
-    ({"noise_std": -1.0}, "noise_std"), ({"rays_per_beam": 0}, "rays_per_beam")])
+    ({"noise_std": -1.0}, "noise_std")])
 def test_invalid_lidar_params_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):
         LidarParams(**kwargs)

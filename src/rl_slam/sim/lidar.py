@@ -22,10 +22,6 @@ class LidarParams:
     """Readings beyond this (m), and beams with no return, are reported as +inf."""
     noise_std: float = 0.01
     """Standard deviation (m) of the Gaussian noise added to every return."""
-    rays_per_beam: int = 1
-    """Rays cast for each beam, spread evenly over its sector (one angle increment wide, centred on the beam); the
-    beam reports the nearest of them. More than one is what rl_slam.deploy.ScanAdapter makes of a dense real
-    scanner: the nearest return of each sector, so an obstacle between two beam directions is not missed."""
 
     def __post_init__(self) -> None:
         if self.num_beams < 1:
@@ -36,8 +32,6 @@ class LidarParams:
             raise ValueError(f"need 0 <= min_range < max_range, got {self.min_range} and {self.max_range}")
         if self.noise_std < 0.0:
             raise ValueError(f"noise_std must be >= 0, got {self.noise_std}")
-        if self.rays_per_beam < 1:
-            raise ValueError(f"rays_per_beam must be >= 1, got {self.rays_per_beam}")
 
     @property
     def angle_increment(self) -> float:
@@ -57,15 +51,9 @@ class LidarParams:
     def angles(self) -> np.ndarray:
         return self.angle_min + np.arange(self.num_beams) * self.angle_increment
 
-    def ray_angles(self) -> np.ndarray:
-        """(num_beams, rays_per_beam) directions of the rays cast, each row within its beam's sector."""
-        offsets = ((np.arange(self.rays_per_beam) + 0.5) / self.rays_per_beam - 0.5) * self.angle_increment
-        return self.angles()[:, None] + offsets[None, :]
 
-
-# The agent's view (the paper): 40 beams over 180 degrees, 0.2 to 2 m; each the nearest of 5 rays over its
-# 4.6-degree sector, as the policy sees a 1-degree real scanner through rl_slam.deploy.ScanAdapter.
-AGENT_LIDAR = LidarParams(num_beams=40, fov=math.pi, min_range=0.2, max_range=2.0, noise_std=0.01, rays_per_beam=5)
+# The agent's view (the paper): 40 beams over 180 degrees, 0.2 to 2 m.
+AGENT_LIDAR = LidarParams(num_beams=40, fov=math.pi, min_range=0.2, max_range=2.0, noise_std=0.01)
 # What the mapper gets: a 360-degree, 1-degree scanner (RPLIDAR A2 class) with a useful range for a 5.5 m room.
 MAPPER_LIDAR = LidarParams(num_beams=360, fov=2.0 * math.pi, min_range=0.15, max_range=8.0, noise_std=0.01)
 
@@ -78,7 +66,7 @@ def to_observation(ranges: np.ndarray, params: LidarParams) -> np.ndarray:
 
 
 class Lidar:
-    """Casts the rays of one scanner mounted on a robot body with `rayTestBatch`.
+    """Casts the beams of one scanner mounted on a robot body with `rayTestBatch`.
 
     Rays start just outside the robot's own collision box: PyBullet rays that begin inside a shape cost about 5x
     more, and a real scanner does not see its own body either.
@@ -91,7 +79,7 @@ class Lidar:
         self._client = client
         self.params = params
         self._rng = rng
-        angles = params.ray_angles().ravel()
+        angles = params.angles()
         self._cos, self._sin = np.cos(angles), np.sin(angles)
         self._start = _box_exit_distance(mount_xy, footprint, self._cos, self._sin) + self._EXIT_MARGIN
         if np.any(self._start >= params.max_range):
@@ -99,8 +87,7 @@ class Lidar:
         self.mount_xy = mount_xy
 
     def scan(self, base_pose: Tuple[float, float, float], height: float) -> np.ndarray:
-        """Ranges (m) of every beam for the robot at base_pose = (x, y, yaw), REP 117 conventions, each beam
-        the nearest return of its rays."""
+        """Ranges (m) of every beam for the robot at base_pose = (x, y, yaw), REP 117 conventions."""
         x, y, yaw = base_pose
         c, s = math.cos(yaw), math.sin(yaw)
         ox = x + c * self.mount_xy[0] - s * self.mount_xy[1]
@@ -116,7 +103,6 @@ class Lidar:
         ranges = start + fraction * (end - start)
         if self.params.noise_std > 0.0:
             ranges = ranges + self._rng.normal(0.0, self.params.noise_std, size=ranges.shape)
-        ranges = ranges.reshape(self.params.num_beams, self.params.rays_per_beam).min(axis=1)
         ranges[ranges > self.params.max_range] = np.inf
         ranges[ranges < self.params.min_range] = -np.inf
         return ranges

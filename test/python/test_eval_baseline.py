@@ -23,7 +23,7 @@ from rl_slam.eval.targets import (TARGETS_DIR, TargetError, TargetList, TargetPa
                                   save_targets, target_sequence, targets_for)
 from rl_slam.sim.episodes import FreeSpaceGrid
 from rl_slam.sim.odometry import PERFECT_ODOMETRY
-from rl_slam.sim.robot import ROSBOT
+from rl_slam.sim.robot import JACKAL, ROSBOT
 from rl_slam.sim.world import load_world
 
 SHIPPED_WORLDS = ["Env-1", "Env-2", "Env-3"]
@@ -47,21 +47,38 @@ def test_same_seed_same_targets_other_seed_other_targets():
     assert len(a.pairs) == 20 and a.world == "Env-1"
 
 
+@pytest.mark.parametrize("robot, file_suffix", [(ROSBOT, ""), (JACKAL, ".jackal")])
 @pytest.mark.parametrize("world_name", SHIPPED_WORLDS)
-def test_shipped_targets_are_collision_free_and_connected(world_name):
-    assert (TARGETS_DIR / f"{world_name}.yaml").is_file()  # shipped, not drawn by this test
+def test_shipped_targets_are_collision_free_and_connected(world_name, robot, file_suffix, tmp_path, monkeypatch):
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))  # nothing drawn into the user's target directory
+    assert (TARGETS_DIR / f"{world_name}{file_suffix}.yaml").is_file()  # shipped, not drawn by this test
     world = load_world(world_name)
-    targets = targets_for(world, ROSBOT)
-    assert len(targets.pairs) == 100
-    grid = FreeSpaceGrid(world, ROSBOT.radius)
+    targets = targets_for(world, robot)
+    assert len(targets.pairs) == 100 and targets.robot_radius == pytest.approx(robot.radius)
+    assert not (tmp_path / "rl_slam").exists()
+    grid = FreeSpaceGrid(world, robot.radius)
     starts = np.array([p.start[:2] for p in targets.pairs])
     goals = np.array([p.goal for p in targets.pairs])
     # Every start and goal clears the obstacles by the robot radius (plus the grid's half-cell margin).
-    assert world.signed_distance(np.vstack([starts, goals])).min() >= ROSBOT.radius
+    assert world.signed_distance(np.vstack([starts, goals])).min() >= robot.radius
     assert np.linalg.norm(goals - starts, axis=1).min() >= 1.0
     for pair in targets.pairs[:25]:
         assert grid.plan(pair.start, pair.goal) is not None
     assert all(grid.component(p.start[:2]) == grid.component(p.goal) != 0 for p in targets.pairs)
+
+
+def test_a_robot_larger_than_the_worlds_targets_were_drawn_for_gets_its_own(tmp_path, monkeypatch, box_between_world):
+    monkeypatch.setenv("ROS_HOME", str(tmp_path))
+    stored = tmp_path / "rl_slam" / "targets"
+    jackal_first = targets_for(box_between_world, JACKAL)  # the first robot to ask draws the world's list
+    assert sorted(p.name for p in stored.iterdir()) == ["box_between.yaml"]
+    assert targets_for(box_between_world, ROSBOT) == jackal_first  # the smaller robot fits the Jackal's targets
+    (stored / "box_between.yaml").unlink()
+    rosbot_first = targets_for(box_between_world, ROSBOT)
+    jackal = targets_for(box_between_world, JACKAL)
+    assert sorted(p.name for p in stored.iterdir()) == ["box_between.jackal.yaml", "box_between.yaml"]
+    assert jackal.robot_radius == JACKAL.radius and rosbot_first.robot_radius == ROSBOT.radius
+    assert targets_for(box_between_world, JACKAL) == jackal and targets_for(box_between_world, ROSBOT) == rosbot_first
 
 
 def test_env3_sequence_spreads_goals_over_the_room():

@@ -1,6 +1,7 @@
 """Fixed evaluation targets: the same starts and goals for every policy, stored next to the worlds.
 
-A target file (worlds/targets/<world name>.yaml) holds start poses (x m, y m, yaw rad) and goals (x m, y m) in the
+A target file (worlds/targets/<world name>.yaml, or <world name>.<robot name>.yaml for a robot too large for the
+world's list) holds start poses (x m, y m, yaw rad) and goals (x m, y m) in the
 world's frame, drawn by EpisodeSampler so that a collision-free path joins every start to its goal, and optionally a
 sequence: one start and goals to visit in order (the paper's trajectory-tracking figure). Loading checks every
 entry against the world again, so that an edited world or file cannot silently give unreachable targets.
@@ -188,13 +189,21 @@ def user_targets_dir() -> Path:
 
 
 def targets_for(world: World, robot: RobotModel, path: Optional[Union[str, Path]] = None) -> TargetList:
-    """The evaluation targets of `world`, checked for `robot`: loaded from `path`, else from the shipped
-    worlds/targets/<world name>.yaml, else from user_targets_dir(); where that file does not exist yet, 100 pairs
-    and a 5-goal sequence are drawn with DEFAULT_SEED and written there, so that every later evaluation of the
-    world uses the same ones."""
+    """The evaluation targets of `world`, checked for `robot`: loaded from `path`, else the world's own list
+    (<world name>.yaml: shipped in worlds/targets/, else in user_targets_dir()) where `robot` is no larger than the
+    robot it was drawn for (the shipped lists: the ROSbot), else the robot's own list (<world name>.<robot
+    name>.yaml, shipped or stored). Where the file to use does not exist yet, 100 pairs and a 5-goal sequence are
+    drawn for `robot` with DEFAULT_SEED and written there (user_targets_dir() by default), so that every later
+    evaluation uses the same ones."""
     if path is None:
-        shipped = TARGETS_DIR / f"{world.name}.yaml"
-        path = shipped if shipped.exists() else user_targets_dir() / f"{world.name}.yaml"
+        name = f"{world.name}.yaml"
+        world_list = _stored_target_file(name)
+        if world_list is not None:
+            targets = load_targets(world_list, world)  # checked for the radius it was drawn for
+            if targets.robot_radius >= robot.radius:
+                return targets
+            name = f"{world.name}.{robot.name}.yaml"
+        path = _stored_target_file(name) or user_targets_dir() / name
     path = Path(path)
     if path.exists():
         return load_targets(path, world, robot.radius)
@@ -202,6 +211,14 @@ def targets_for(world: World, robot: RobotModel, path: Optional[Union[str, Path]
     targets = replace(targets, sequence=target_sequence(world, robot.radius, seed=DEFAULT_SEED))
     save_targets(path, targets)
     return targets
+
+
+def _stored_target_file(name: str) -> Optional[Path]:
+    """The shipped target file of this name, else the one in user_targets_dir(), else None."""
+    for directory in (TARGETS_DIR, user_targets_dir()):
+        if (directory / name).is_file():
+            return directory / name
+    return None
 
 
 def _pair_problem(grid: FreeSpaceGrid, pair: TargetPair) -> Optional[str]:

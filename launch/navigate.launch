@@ -15,6 +15,9 @@
   <arg name="base_frame" default="base_link" doc="the robot's frame"/>
   <arg name="goal_tolerance" default="0.2" doc="m from the goal for success"/>
   <arg name="max_duration" default="120" doc="s after which a goal is aborted (0: none)"/>
+  <arg name="collision_guard" default="true" doc="stop before a command would bring the robot into the scan's returns"/>
+  <arg name="safety_margin" default="0.01" doc="m the footprint keeps from every scan return"/>
+  <arg name="map" default="map" doc="nav_msgs/OccupancyGrid topic goals are checked against, where one is published"/>
   <arg name="use_sim_time" default="false" doc="true beside sim.launch or a bag"/>
 
   <param if="$(arg use_sim_time)" name="/use_sim_time" value="true"/>
@@ -26,8 +29,11 @@
     <param name="base_frame" type="str" value="$(arg base_frame)"/>
     <param name="goal_tolerance" value="$(arg goal_tolerance)"/>
     <param name="max_duration" value="$(arg max_duration)"/>
+    <param name="collision_guard" value="$(arg collision_guard)"/>
+    <param name="safety_margin" value="$(arg safety_margin)"/>
     <remap from="scan" to="$(arg scan)"/>
     <remap from="odom" to="$(arg odom)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel)"/>
+    <remap from="map" to="$(arg map)"/>
   </node>
 </launch>

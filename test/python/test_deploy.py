@@ -1,4 +1,5 @@
-"""Driving a robot with a trained policy: a real scanner's scan in the policy's view, goals and commands."""
+"""Driving a robot with a trained policy: a real scanner's scan in the policy's view, goals and commands, the
+collision guard, and goals checked against a map."""
 
 import math
 from dataclasses import replace
@@ -7,6 +8,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from rl_slam.deploy.collision_guard import CollisionGuard, GuardParams
+from rl_slam.deploy.goal_check import GridMap
 from rl_slam.deploy.navigator import NavigatorParams, PolicyNavigator
 from rl_slam.deploy.scan_adapter import ScanAdapter, ScanGeometry
 from rl_slam.eval.goal_execution import ABORTED, SUCCEEDED
@@ -170,3 +173,88 @@ def test_the_jackal_policy_view_comes_from_its_front_mount():
                           JACKAL.laser_offset[:2], (JACKAL.length, JACKAL.width))
     ranges = np.linspace(0.3, 1.8, 40)
     np.testing.assert_allclose(adapter.adapt(ranges), ranges, atol=1e-9)
+
+
+# --- the collision guard ------------------------------------------------------------------------------------------
+
+FRONT, SIDE = ROSBOT.length / 2.0, ROSBOT.width / 2.0
+
+
+def test_the_guard_stops_a_drive_into_an_obstacle_when_it_would_come_within_the_margin():
+    guard = CollisionGuard(FOOTPRINT, GuardParams(margin=0.02, horizon=0.25))
+    ahead = np.array([[FRONT + 0.05, 0.0]])
+    threat = guard.threat(ahead, 0.25, 0.0)
+    assert threat is not None and threat.point == (FRONT + 0.05, 0.0)
+    assert threat.clearance == pytest.approx(0.05)
+    # 3 cm of the 5 take 0.12 s at 0.25 m/s; the sweep's poses lie 1 cm apart.
+    assert 0.12 <= threat.time <= 0.12 + 0.01 / 0.25 + 1e-9
+    assert threat.describe("base_link") == ("the scan return at (0.15, 0.00) m in base_link (0.050 m from it now) "
+                                            "in 0.14 s")
+    assert guard.threat(ahead, 0.1, 0.0) is None  # 2.5 cm in the horizon: it stays 2.5 cm away
+    assert guard.threat(np.array([[FRONT + 0.10, 0.0]]), 0.25, 0.0) is None
+    assert guard.threat(np.empty((0, 2)), 0.25, 0.0) is None
+
+
+def test_the_guard_lets_the_robot_pass_beside_an_obstacle_but_not_turn_its_corner_into_it():
+    guard = CollisionGuard(FOOTPRINT, GuardParams(margin=0.02, horizon=0.25))
+    left_front = np.array([[0.05, SIDE + 0.03]])
+    assert guard.threat(left_front, 0.25, 0.0) is None  # alongside: 3 cm all the way
+    assert guard.threat(left_front, 0.0, 1.0) is not None  # turning left swings the front-left corner into it
+    assert guard.threat(left_front, 0.0, -1.0) is None  # turning right swings it away
+    assert guard.threat(np.array([[-0.05, SIDE + 0.03]]), 0.0, -1.0) is not None  # the rear-left corner
+
+
+def test_the_guard_lets_a_robot_already_within_the_margin_move_away_but_not_closer():
+    guard = CollisionGuard(FOOTPRINT, GuardParams(margin=0.02, horizon=0.25))
+    behind = np.array([[-FRONT - 0.01, 0.0]])
+    assert guard.threat(behind, 0.25, 0.0) is None
+    beside = np.array([[0.05, SIDE + 0.01]])
+    assert guard.threat(beside, 0.0, -1.0) is None
+    assert guard.threat(beside, 0.0, 1.0).clearance == pytest.approx(0.01)
+    touching = CollisionGuard(FOOTPRINT, GuardParams(margin=0.0, horizon=0.25))
+    assert touching.threat(np.array([[FRONT + 0.05, 0.0]]), 0.25, 0.0) is not None  # 6.25 cm to go: contact
+    assert touching.threat(np.array([[FRONT + 0.07, 0.0]]), 0.25, 0.0) is None
+    with pytest.raises(ValueError, match="margin must be >= 0 and horizon > 0"):
+        GuardParams(margin=-0.01)
+
+
+# --- goals checked against a map ----------------------------------------------------------------------------------
+
+def room_map(yaw=0.0):
+    """2 m x 2 m of 5 cm cells, origin (-1, -1) turned by yaw about it; occupied: the 10 cm square of cells whose
+    corner is at (0.5, 0.5) in the grid's own axes; unknown: the grid's last 4 rows."""
+    cells = np.zeros((40, 40), dtype=int)
+    cells[30:32, 30:32] = 100
+    cells[36:, :] = -1
+    return GridMap.from_message_fields(cells.ravel().tolist(), 40, 40, 0.05, (-1.0, -1.0, yaw))
+
+
+def test_a_goal_in_or_near_an_occupied_cell_or_outside_the_map_is_refused_and_unknown_space_is_not():
+    grid = room_map()
+    radius = min(ROSBOT.length, ROSBOT.width) / 2.0
+    assert grid.goal_problem((0.55, 0.55), radius) == "it lies in an occupied cell of the map"
+    near = grid.goal_problem((0.55, 0.66), radius)  # 6 cm above the square's top edge at y = 0.6
+    assert near == "an occupied cell of the map lies 0.06 m from it: the robot needs 0.10 m to its sides"
+    assert grid.goal_problem((0.55, 0.71), radius) is None
+    assert grid.goal_problem((0.0, 0.95), radius) is None  # unknown cells
+    assert grid.goal_problem((1.05, 0.0), radius) == "it lies outside the map (40 x 40 cells of 0.05 m)"
+    assert grid.goal_problem((0.0, -1.01), radius).startswith("it lies outside the map")
+    assert grid.goal_problem((0.55, 0.55), radius, occupied_threshold=101) is None
+
+
+def test_a_turned_map_is_read_in_its_own_axes():
+    """Turned by 90 degrees about (-1, -1): the grid's x axis points along the map frame's y."""
+    grid = room_map(yaw=math.pi / 2.0)
+    radius = min(ROSBOT.length, ROSBOT.width) / 2.0
+    assert grid.goal_problem((-2.55, 0.55), radius) == "it lies in an occupied cell of the map"
+    assert grid.goal_problem((0.55, 0.55), radius).startswith("it lies outside the map")
+
+
+@pytest.mark.parametrize("fields, message", [
+    (([0] * 10, 5, 3, 0.05), "the map has 10 cells where width x height is 5 x 3"),
+    (([], 0, 0, 0.05), "the map has 0 x 0 cells"),
+    (([0] * 4, 2, 2, 0.0), "the map's resolution is 0.0"),
+])
+def test_a_map_whose_fields_do_not_fit_together_is_refused(fields, message):
+    with pytest.raises(ValueError, match=message):
+        GridMap.from_message_fields(*fields, origin=(0.0, 0.0, 0.0))

@@ -1,17 +1,22 @@
 #!/usr/bin/env python3
 """policy_navigator_node with a trained policy on the realtime bridge: a goal reached through the move_base action,
-RViz's move_base_simple/goal preempted by a cancel, a goal in a frame tf does not know, a scan that never comes,
-comes late, from a scanner too narrow for the policy or without a frame."""
+RViz's move_base_simple/goal preempted by a cancel, a goal in a frame tf does not know, goals the map says cannot be
+reached, a scan that never comes, comes late, from a scanner too narrow for the policy or without a frame, and one
+that puts an obstacle all around the robot."""
 
+import contextlib
 import math
 import threading
 import time
 import unittest
 
+import numpy as np
+
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid
 from sensor_msgs.msg import LaserScan
 
 from bridge_client import LatestMessages, action_client, move_base_goal, start_episode  # test/ros/bridge_client.py
@@ -27,6 +32,35 @@ SHORT_PAIR = 81
 """An Env-1 target the committed policy reached in 42 actions in its evaluation."""
 LONGER_PAIR = 1
 """One it needed 189 actions for: time to cancel it mid-way."""
+MAP_RESOLUTION = 0.05
+
+
+def true_map(world):
+    """The world's interior as an OccupancyGrid in the map frame (100: an obstacle's cell, 0: free)."""
+    occupied = world.occupancy_grid(MAP_RESOLUTION)
+    grid = OccupancyGrid()
+    grid.header.frame_id = "map"
+    grid.info.resolution = MAP_RESOLUTION
+    grid.info.height, grid.info.width = occupied.shape
+    grid.info.origin.position.x, grid.info.origin.position.y = -world.size[0] / 2.0, -world.size[1] / 2.0
+    grid.info.origin.orientation.w = 1.0
+    grid.data = np.where(occupied, 100, 0).astype(int).ravel().tolist()
+    return grid
+
+
+def scan_around(robot, clearance, beams=360):
+    """A 360-degree scan from the laser mount whose every return lies `clearance` outside the robot's footprint."""
+    mount_x, mount_y = robot.laser_offset[:2]
+    half_x, half_y = robot.length / 2.0 + clearance, robot.width / 2.0 + clearance
+    angles = -math.pi + 2.0 * math.pi * np.arange(beams) / beams
+    ranges = []
+    for angle in angles:
+        dx, dy = math.cos(angle), math.sin(angle)
+        exits = [(math.copysign(half_x, dx) - mount_x) / dx if abs(dx) > 1e-12 else math.inf,
+                 (math.copysign(half_y, dy) - mount_y) / dy if abs(dy) > 1e-12 else math.inf]
+        ranges.append(min(exits))
+    return LaserScan(angle_min=-math.pi, angle_increment=2.0 * math.pi / beams, range_min=0.05, range_max=8.0,
+                     ranges=ranges)
 
 
 class PolicyNavigatorTest(unittest.TestCase):
@@ -42,6 +76,10 @@ class PolicyNavigatorTest(unittest.TestCase):
         cls.reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode)
         cls.client = action_client("move_base", WARM_UP_TIMEOUT)
         cls.simple_goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
+        cls.world_map = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
+        cls.world_map.publish(true_map(load_world("Env-1")))
+        cls.silent = action_client("silent/move_base", WARM_UP_TIMEOUT)
+        cls.fake_scan = rospy.Publisher("nobody/scan", LaserScan, queue_size=1, latch=True)
 
     def start_episode(self, pair):
         """The bridge's episode at the pair's start with its goal (the bridge holds the robot once it is reached)."""
@@ -86,49 +124,69 @@ class PolicyNavigatorTest(unittest.TestCase):
         self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED, TIMEOUT))
         self.assertIn("no transform odom -> nowhere", self.client.get_goal_status_text())
 
-    def test_without_a_usable_scan_a_goal_is_aborted_and_says_why(self):
+    def test_a_goal_the_map_says_cannot_be_reached_is_refused(self):
+        """Env-1's true map on `map`: a goal in a box, one beside a cylinder, one outside the room (the goals of
+        the other tests are reached with this map there)."""
+        self.aborted_with(self.client, (0.3, 0.4), "map", "the goal (0.30, 0.40) in map cannot be reached: it lies "
+                                                          "in an occupied cell of the map on /map")
+        self.aborted_with(self.client, (2.2, -0.88), "map", "an occupied cell of the map lies 0.0")
+        self.aborted_with(self.client, (3.0, 0.0), "odom", "it lies outside the map (110 x 80 cells of 0.05 m)")
+
+    def test_without_a_usable_scan_or_with_an_obstacle_all_around_a_goal_is_aborted_and_says_why(self):
         """The second navigator's scan topic: silent, then an old scan, then fresh ones of a 90-degree scanner, with
-        and then without a frame."""
-        client = action_client("silent/move_base", WARM_UP_TIMEOUT)
-        fake_scan = rospy.Publisher("nobody/scan", LaserScan, queue_size=1, latch=True)
-
-        def aborted_with(text):
-            """A goal is aborted with `text`; retried while the navigator still holds the scan before (messages
-            to a node take a moment, and a new subscriber's first ones longer)."""
-            def answer():
-                client.send_goal(move_base_goal((1.0, 0.0), "odom"))
-                self.assertTrue(wait_for(lambda: client.get_state() == GoalStatus.ABORTED, TIMEOUT))
-                return client.get_goal_status_text()
-
-            said = answer()
-            for _ in range(int(WARM_UP_TIMEOUT / 0.5)):
-                if text in said:
-                    break
-                time.sleep(0.5)
-                said = answer()
-            self.assertIn(text, said)
-
-        aborted_with("no message on /nobody/scan yet")
+        and then without a frame; last, a 360-degree scan with an obstacle 1 cm from the footprint all around:
+        whatever the policy commands, the collision guard stops it."""
+        self.aborted_with(self.silent, (1.0, 0.0), "odom", "no message on /nobody/scan yet")
         narrow = LaserScan(angle_min=-math.pi / 4.0, angle_increment=math.pi / 180.0, range_min=0.1, range_max=8.0,
                            ranges=[1.0] * 91)
         narrow.header.frame_id = "laser"
         narrow.header.stamp = rospy.Time.now() - rospy.Duration(1.0)
-        fake_scan.publish(narrow)
-        aborted_with("s old (input_timeout 0.5 s)")
+        self.fake_scan.publish(narrow)
+        self.aborted_with(self.silent, (1.0, 0.0), "odom", "s old (input_timeout 0.5 s)")
+        with self.publishing(narrow):
+            self.aborted_with(self.silent, (1.0, 0.0), "odom", "covers 20 of the policy's 40 beams")
+            narrow.header.frame_id = ""
+            self.aborted_with(self.silent, (1.0, 0.0), "odom",
+                              "scan on /nobody/scan: an empty frame_id, where a frame tf links to base_link is needed")
+        ring = scan_around(ROSBOT, 0.01)
+        ring.header.frame_id = "laser"
+        with self.publishing(ring):
+            self.aborted_with(self.silent, (1.0, 0.0), "odom", "stopped before a collision: the command (")
+        self.assertIn("would bring the footprint within 0.01 m of the scan return at",
+                      self.silent.get_goal_status_text())
+
+    def aborted_with(self, client, goal, frame, text):
+        """A goal is aborted with `text`; retried while the navigator still holds the scan or map before (messages
+        to a node take a moment, and a new subscriber's first ones longer)."""
+        def answer():
+            client.send_goal(move_base_goal(goal, frame))
+            self.assertTrue(wait_for(lambda: client.get_state() == GoalStatus.ABORTED, TIMEOUT))
+            return client.get_goal_status_text()
+
+        said = answer()
+        for _ in range(int(WARM_UP_TIMEOUT / 0.5)):
+            if text in said:
+                break
+            time.sleep(0.5)
+            said = answer()
+        self.assertIn(text, said)
+
+    @contextlib.contextmanager
+    def publishing(self, scan):
+        """`scan` on the second navigator's scan topic every 0.1 s of wall clock, stamped with the (realtime)
+        simulated time."""
         stop_publishing = threading.Event()
 
-        def publish_fresh():  # every 0.1 s of wall clock, stamped with the (realtime) simulated time
+        def publish_fresh():
             while not stop_publishing.is_set():
-                narrow.header.stamp = rospy.Time.now()
-                fake_scan.publish(narrow)
+                scan.header.stamp = rospy.Time.now()
+                self.fake_scan.publish(scan)
                 stop_publishing.wait(0.1)
 
         publisher = threading.Thread(target=publish_fresh, daemon=True)
         publisher.start()
         try:
-            aborted_with("covers 20 of the policy's 40 beams")
-            narrow.header.frame_id = ""
-            aborted_with("scan on /nobody/scan: an empty frame_id, where a frame tf links to base_link is needed")
+            yield
         finally:
             stop_publishing.set()
             publisher.join()

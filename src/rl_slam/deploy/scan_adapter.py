@@ -73,8 +73,8 @@ class ScanAdapter:
                              f"its {math.degrees(self.policy_lidar.fov):.0f}-degree view): the policy needs a "
                              f"scanner that sees its whole field of view")
 
-    def adapt(self, ranges: Sequence[float]) -> np.ndarray:
-        """The policy's ranges (REP 117: +inf no return within its max range, -inf closer than its min range)."""
+    def points(self, ranges: Sequence[float]) -> np.ndarray:
+        """The scan's returns as (N, 2) points in the base frame, without those inside the robot's footprint."""
         ranges = np.asarray(ranges, dtype=float)
         if ranges.shape != (self.geometry.num_ranges,):
             raise ValueError(f"the scan has {ranges.size} ranges where its angles give {self.geometry.num_ranges}")
@@ -85,7 +85,14 @@ class ScanAdapter:
         distance = np.where(np.isneginf(ranges), g.range_min, ranges)
         keep = valid | np.isneginf(ranges)
         points = self._laser_xy + self._directions[keep] * distance[keep, None]
-        points = points[np.any(np.abs(points) > self._half_footprint, axis=1)]  # not the robot itself
+        return points[np.any(np.abs(points) > self._half_footprint, axis=1)]  # not the robot itself
+
+    def adapt(self, ranges: Sequence[float]) -> np.ndarray:
+        """The policy's ranges (REP 117: +inf no return within its max range, -inf closer than its min range)."""
+        return self.adapt_points(self.points(ranges))
+
+    def adapt_points(self, points: np.ndarray) -> np.ndarray:
+        """adapt() of the returns points() gave."""
         relative = points - self._mount
         beam_range = np.hypot(relative[:, 0], relative[:, 1])
         lidar = self.policy_lidar

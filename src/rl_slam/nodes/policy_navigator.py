@@ -3,8 +3,10 @@ action, on any planar laser scanner, odometry and tf.
 
 Each control period it re-projects the latest scan into the policy's 40-beam view (rl_slam.deploy.scan_adapter),
 reads the robot's pose in ~global_frame from tf and its executed velocity from odometry, and publishes the policy's
-command. A goal succeeds when that pose is within ~goal_tolerance of it; the node stops the robot and aborts the goal
-when an input goes stale, a transform is missing, or ~max_duration passes. Core: rl_slam.deploy.navigator.
+command unless the collision guard finds it would bring the robot into the scan's returns. A goal succeeds when that
+pose is within ~goal_tolerance of it; the node stops the robot and aborts the goal when an input goes stale, a
+transform is missing, the guard stops it, or ~max_duration passes. Where a map is published, goals it says the robot
+cannot reach are refused. Cores: rl_slam.deploy.navigator, collision_guard, goal_check.
 """
 
 from __future__ import annotations
@@ -21,10 +23,12 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback, MoveBaseGoal, MoveBaseResult
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
+from rl_slam.deploy.collision_guard import CollisionGuard, GuardParams
+from rl_slam.deploy.goal_check import DEFAULT_OCCUPIED_THRESHOLD, GridMap
 from rl_slam.deploy.navigator import NavigatorParams, PolicyNavigator
 from rl_slam.deploy.scan_adapter import ScanAdapter, ScanGeometry
 from rl_slam.eval.goal_execution import SUCCEEDED
@@ -60,10 +64,21 @@ class PolicyNavigatorParams:
     """Seconds after which a goal is aborted; 0: none."""
     input_timeout: float = 0.5
     """A scan, odometry or pose older than this (s) stops the robot and aborts the goal."""
+    collision_guard: bool = True
+    """Stop the robot and abort the goal before a command would bring it within safety_margin of a scan return."""
+    safety_margin: float = GuardParams.margin
+    """m the footprint keeps from every scan return."""
+    safety_horizon: float = GuardParams.horizon
+    """s of each command's motion checked ahead: the control period and the base's time to stop."""
+    occupied_threshold: int = DEFAULT_OCCUPIED_THRESHOLD
+    """Cells of the map at or above this occupancy (0-100) are obstacles for the goal check."""
 
     def __post_init__(self) -> None:
         if self.control_rate <= 0.0 or self.input_timeout <= 0.0:
             raise ValueError("control_rate and input_timeout must be > 0")
+        GuardParams(self.safety_margin, self.safety_horizon)
+        if not 0 <= self.occupied_threshold <= 100:
+            raise ValueError(f"occupied_threshold must lie in 0..100, got {self.occupied_threshold}")
 
 
 class InputError(RuntimeError):
@@ -75,6 +90,9 @@ class PolicyNavigatorNode:
         self.params = params
         robot = get_robot(params.robot)
         self._mount, self._footprint = robot.laser_offset[:2], (robot.length, robot.width)
+        self._inscribed_radius = min(robot.length, robot.width) / 2.0
+        self._guard = CollisionGuard(self._footprint, GuardParams(params.safety_margin, params.safety_horizon)) \
+            if params.collision_guard else None
         self.navigator = PolicyNavigator(agent, AGENT_LIDAR, NavigatorParams(params.goal_tolerance,
                                                                              params.max_duration))
         self._tf = tf2_ros.Buffer()
@@ -84,6 +102,9 @@ class PolicyNavigatorNode:
         self._adapter: Optional[Tuple[tuple, ScanAdapter]] = None
         self._scan_topic = rospy.resolve_name("scan")
         self._odom_topic = rospy.resolve_name("odom")
+        self._map_topic = rospy.resolve_name("map")
+        self._map: Optional[Tuple[str, GridMap]] = None
+        rospy.Subscriber("map", OccupancyGrid, self._store_map, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._store, "scan", queue_size=1)
         rospy.Subscriber("odom", Odometry, self._store, "odom", queue_size=1)
         self._cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1)
@@ -100,6 +121,18 @@ class PolicyNavigatorNode:
         with self._lock:
             self._latest[key] = msg
 
+    def _store_map(self, msg: OccupancyGrid) -> None:
+        info = msg.info
+        origin = (info.origin.position.x, info.origin.position.y, quaternion_yaw(info.origin.orientation))
+        try:
+            grid = GridMap.from_message_fields(msg.data, info.width, info.height, info.resolution, origin)
+        except ValueError as exc:
+            rospy.logwarn("policy_navigator: map on %s ignored, goals are checked against the one before (if any): "
+                          "%s", self._map_topic, exc)
+            return
+        with self._lock:
+            self._map = (msg.header.frame_id, grid)
+
     def _simple_goal(self, target: PoseStamped) -> None:
         """RViz's 2D Nav Goal, as move_base takes it: a new action goal, which preempts the running one."""
         if not self._own_client.wait_for_server(rospy.Duration(CONNECT_WAIT_S)):
@@ -111,7 +144,8 @@ class PolicyNavigatorNode:
 
     def _execute(self, goal_msg) -> None:
         try:
-            goal = self._to_global(goal_msg.target_pose)
+            goal = self._position_in(self.params.global_frame, goal_msg.target_pose)
+            self._check_against_map(goal_msg.target_pose)
         except InputError as exc:
             self._end(False, str(exc))
             return
@@ -125,7 +159,7 @@ class PolicyNavigatorNode:
                 self._server.set_preempted(MoveBaseResult(), "preempted")
                 return
             try:
-                policy_ranges, pose, velocity, stamp = self._inputs()
+                points, policy_ranges, pose, velocity, stamp = self._inputs()
             except InputError as exc:
                 self._end(False, str(exc))
                 return
@@ -133,8 +167,15 @@ class PolicyNavigatorNode:
             if verdict is not None:
                 self._end(verdict.state == SUCCEEDED, verdict.text)
                 return
+            linear, angular = self.navigator.command(policy_ranges, pose, velocity)
+            threat = self._guard.threat(points, linear, angular) if self._guard is not None else None
+            if threat is not None:
+                self._end(False, f"stopped before a collision: the command ({linear:.2f} m/s, {angular:.2f} rad/s) "
+                                 f"would bring the footprint within {self.params.safety_margin:g} m of "
+                                 f"{threat.describe(self.params.base_frame)}")
+                return
             twist = Twist()
-            twist.linear.x, twist.angular.z = self.navigator.command(policy_ranges, pose, velocity)
+            twist.linear.x, twist.angular.z = linear, angular
             self._cmd.publish(twist)
             self._publish_progress(pose, stamp, policy_ranges)
             try:
@@ -181,14 +222,27 @@ class PolicyNavigatorNode:
             raise InputError(f"no transform {target} -> {source}: {exc}") from None
         return t.transform.translation.x, t.transform.translation.y, t.transform.rotation, t.header.stamp
 
-    def _to_global(self, target: PoseStamped) -> Tuple[float, float]:
-        """The goal's position in ~global_frame, through the latest transform (as move_base takes goals)."""
-        x, y, rotation, _ = self._transform(self.params.global_frame, target.header.frame_id)
+    def _position_in(self, frame: str, target: PoseStamped) -> Tuple[float, float]:
+        """The goal's position in `frame`, through the latest transform (as move_base takes goals)."""
+        x, y, rotation, _ = self._transform(frame, target.header.frame_id)
         yaw = quaternion_yaw(rotation)
         gx, gy = target.pose.position.x, target.pose.position.y
         if not (math.isfinite(gx) and math.isfinite(gy)):
             raise InputError(f"the goal ({gx}, {gy}) is not a finite position")
         return x + math.cos(yaw) * gx - math.sin(yaw) * gy, y + math.sin(yaw) * gx + math.cos(yaw) * gy
+
+    def _check_against_map(self, target: PoseStamped) -> None:
+        """Raises InputError for a goal the latest map on `map` says the robot cannot reach (none: no check)."""
+        with self._lock:
+            latest = self._map
+        if latest is None:
+            return
+        frame, grid = latest
+        goal = self._position_in(frame, target)
+        problem = grid.goal_problem(goal, self._inscribed_radius, self.params.occupied_threshold)
+        if problem is not None:
+            raise InputError(f"the goal ({goal[0]:.2f}, {goal[1]:.2f}) in {frame} cannot be reached: {problem} "
+                             f"on {self._map_topic}")
 
     def _fresh(self, key: str, topic: str, now: rospy.Time):
         with self._lock:
@@ -201,7 +255,9 @@ class PolicyNavigatorNode:
                              f"{self.params.input_timeout:g} s)")
         return msg
 
-    def _inputs(self) -> Tuple[np.ndarray, Pose2D, Tuple[float, float], rospy.Time]:
+    def _inputs(self) -> Tuple[np.ndarray, np.ndarray, Pose2D, Tuple[float, float], rospy.Time]:
+        """The scan's returns in ~base_frame, the policy's view of them, the pose, the executed velocity, and the
+        scan's stamp."""
         now = rospy.Time.now()
         scan = self._fresh("scan", self._scan_topic, now)
         odom = self._fresh("odom", self._odom_topic, now)
@@ -210,12 +266,13 @@ class PolicyNavigatorNode:
         if not stamp.is_zero() and age > self.params.input_timeout:
             raise InputError(f"the transform {self.params.global_frame} -> {self.params.base_frame} is {age:.2f} s "
                              f"old (input_timeout {self.params.input_timeout:g} s)")
+        adapter = self._scan_adapter(scan)
         try:
-            policy_ranges = self._scan_adapter(scan).adapt(scan.ranges)
+            points = adapter.points(scan.ranges)
         except ValueError as exc:  # the scan does not fit its own header
             raise InputError(f"scan on {self._scan_topic}: {exc}") from None
         velocity = (odom.twist.twist.linear.x, odom.twist.twist.angular.z)
-        return policy_ranges, (x, y, quaternion_yaw(rotation)), velocity, scan.header.stamp
+        return points, adapter.adapt_points(points), (x, y, quaternion_yaw(rotation)), velocity, scan.header.stamp
 
     def _scan_adapter(self, scan: LaserScan) -> ScanAdapter:
         """The adapter for this scan's geometry and frame, built once per geometry (the mount is static)."""

@@ -1,10 +1,10 @@
 """Fixed evaluation targets: the same starts and goals for every policy, stored next to the worlds.
 
 A target file (worlds/targets/<world name>.yaml, or <world name>.<robot name>.yaml for a robot too large for the
-world's list) holds start poses (x m, y m, yaw rad) and goals (x m, y m) in the
-world's frame, drawn by EpisodeSampler so that a collision-free path joins every start to its goal, and optionally a
-sequence: one start and goals to visit in order (the paper's trajectory-tracking figure). Loading checks every
-entry against the world again, so that an edited world or file cannot silently give unreachable targets.
+world's list) holds start poses (x m, y m, yaw rad) and goals (x m, y m) in the world's frame, drawn by
+EpisodeSampler so that a collision-free path joins every start to its goal, and optionally a sequence: one start and
+goals to visit in order (the paper's trajectory-tracking figure). Loading checks every entry against the world
+again, so that an edited world or file cannot silently give unreachable targets.
 """
 
 from __future__ import annotations

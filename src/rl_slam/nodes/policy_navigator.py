@@ -69,7 +69,8 @@ class PolicyNavigatorParams:
     safety_margin: float = GuardParams.margin
     """m the footprint keeps from every scan return."""
     safety_horizon: float = GuardParams.horizon
-    """s of each command's motion checked ahead: the control period and the base's time to stop."""
+    """s of each command's motion checked ahead, at its speed: the base's travel in one control period and while
+    it brakes."""
     occupied_threshold: int = DEFAULT_OCCUPIED_THRESHOLD
     """Cells of the map at or above this occupancy (0-100) are obstacles for the goal check."""
 

@@ -51,6 +51,27 @@ def test_configured_torch_leaves_numpy_no_subnormal_warning():
     assert result.returncode == 0, result.stderr[-500:]
 
 
+def test_a_thread_that_configures_torch_acts_without_a_second_openmp_thread():
+    """OpenMP's thread count is per thread: a policy acting in an action server's thread that had not called
+    configure_torch() ran a second, spinning OpenMP thread (7-14x the CPU time; in a fresh process, as in a node)."""
+    code = ("import os, sys, threading; sys.path.insert(0, %r)\n"
+            "import numpy\n"
+            "from rl_slam.agent.ddpg import DDPGAgent, configure_torch\n"
+            "from rl_slam.agent.params import DDPGParams\n"
+            "configure_torch()\n"
+            "agent = DDPGAgent(44, DDPGParams(), seed=0)\n"
+            "def act():\n"
+            "    configure_torch()\n"
+            "    before = len(os.listdir('/proc/self/task'))\n"
+            "    agent.act(numpy.ones(44, numpy.float32), explore=False)\n"
+            "    print(len(os.listdir('/proc/self/task')) - before)\n"
+            "worker = threading.Thread(target=act)\n"
+            "worker.start(); worker.join()\n" % str(REPO / "src"))
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-500:]
+    assert result.stdout.split()[-1] == "0"
+
+
 def test_networks_have_the_papers_shape_and_ranges():
     params = DDPGParams()
     actor, critic = Actor(44, params), Critic(44, params)

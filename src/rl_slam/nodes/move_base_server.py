@@ -110,12 +110,14 @@ class PolicyDriver:
     def __init__(self, policy_path: str, config_path: str) -> None:
         from rl_slam.agent.ddpg import configure_torch  # torch only for this planner: the baseline starts faster
 
+        self._configure_torch = configure_torch
         configure_torch()
         self.agent = load_actor(Path(policy_path).expanduser(), Path(config_path).expanduser() if config_path
                                 else None)
         self.goal = (0.0, 0.0)
 
     def start(self, observation: Observation, goal: Tuple[float, float]) -> None:
+        self._configure_torch()  # in the action server's thread, which acts
         self.goal = goal
 
     def command(self, observation: Observation) -> Tuple[float, float]:

@@ -27,6 +27,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
+from rl_slam.agent.ddpg import configure_torch
 from rl_slam.deploy.collision_guard import CollisionGuard, GuardParams
 from rl_slam.deploy.goal_check import DEFAULT_OCCUPIED_THRESHOLD, GridMap
 from rl_slam.deploy.navigator import NavigatorParams, PolicyNavigator
@@ -144,6 +145,7 @@ class PolicyNavigatorNode:
     # --- goals ----------------------------------------------------------------------------------------------
 
     def _execute(self, goal_msg) -> None:
+        configure_torch()  # the policy acts in the action server's thread
         try:
             goal = self._position_in(self.params.global_frame, goal_msg.target_pose)
             self._check_against_map(goal_msg.target_pose)
@@ -310,8 +312,6 @@ def main() -> None:
         if not params.policy:
             raise ros_params.ParamError("~policy is required: the path of an actor.pt or checkpoint.pt")
         get_robot(params.robot)
-        from rl_slam.agent.ddpg import configure_torch
-
         configure_torch()
         agent = load_actor(Path(params.policy).expanduser(), Path(params.config).expanduser() if params.config
                            else None)

@@ -6,7 +6,8 @@
   <arg name="seed" default="0" doc="seeds episodes, lidar and odometry noise"/>
   <arg name="mode" default="realtime" doc="realtime (wall-clock paced) or lockstep (one step per cmd_vel)"/>
   <arg name="realtime_factor" default="1.0" doc="realtime mode: simulated seconds per wall-clock second"/>
-  <arg name="demo" default="true" doc="drive the robot with the reactive demo driver (false: teleop on cmd_vel)"/>
+  <arg name="demo" default="true"
+       doc="drive the robot with the reactive demo driver to the bridge's goals (false: yours on cmd_vel, e.g. navigate.launch or teleop; episodes then end only at a collision)"/>
   <arg name="gui" default="false" doc="start RViz (apt-get install rviz)"/>
   <arg name="mapper" default="false" doc="run mapper_node (false: an identity map -> odom stands in for it)"/>
 
@@ -19,6 +20,10 @@
     <param name="mode" type="str" value="$(arg mode)"/>
     <param name="realtime_factor" value="$(arg realtime_factor)"/>
     <param name="auto_reset" value="true"/>
+    <!-- Without the demo driver the bridge's goals mean nothing: episodes neither end at them nor time out, so
+         the robot is not put elsewhere while your planner drives it (a collision still starts a new episode). -->
+    <param unless="$(arg demo)" name="episode/goal_tolerance" value="0.0"/>
+    <param unless="$(arg demo)" name="episode/max_steps" value="0"/>
   </node>
 
   <node unless="$(arg mapper)" pkg="tf2_ros" type="static_transform_publisher" name="map_to_odom"

@@ -99,6 +99,24 @@ def test_outcomes_reached_collided_timed_out(nav):
     assert outcomes[-1] == Outcome.TIMED_OUT and outcomes[:-1] == [Outcome.RUNNING] * 49
 
 
+def test_zero_tolerance_and_steps_end_no_episode_but_a_collision(make_sim):
+    """Free driving (sim.launch demo:=false, evaluate.launch judge:=planner): the robot drives through its goal and
+    on past any step count; a collision still ends the episode."""
+    nav = NavigationSim(make_sim(load_world("Env-1")), EpisodeParams(goal_tolerance=0.0, max_steps=0), seed=0)
+    nav.reset(start=(-2.0, 0.0, 0.0), goal=(-1.6, 0.0))
+    outcomes = [nav.step(0.25, 0.0).outcome for _ in range(30)]  # passes through the goal at about step 18
+    assert outcomes == [Outcome.RUNNING] * 30 and nav.goal_distance() > 0.2
+    assert [nav.step(0.0, 0.0).outcome for _ in range(1200)] == [Outcome.RUNNING] * 1200
+    nav.reset(start=(-2.0, 0.0, math.pi), goal=(-1.0, 0.0))
+    assert Outcome.COLLIDED in [nav.step(0.25, 0.0).outcome for _ in range(40)]
+
+
+@pytest.mark.parametrize("field", [{"goal_tolerance": -0.1}, {"max_steps": -1}])
+def test_negative_tolerance_or_steps_are_refused(field):
+    with pytest.raises(ValueError, match=">= 0"):
+        EpisodeParams(**field)
+
+
 def test_goal_in_robot_frame_is_polar(nav):
     nav.reset(start=(-2.0, 0.0, math.pi / 2), goal=(-1.0, 0.0))
     distance, bearing = nav.goal_in_robot_frame()

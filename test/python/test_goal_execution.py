@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rl_slam.eval.goal_execution import (ABORTED, SUCCEEDED, action_to_command, episode_outcome, judge_goal,
-                                         policy_observation, trajectory_metrics)
+                                         planner_outcome, policy_observation, trajectory_metrics)
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.outcome import Outcome
 from rl_slam.sim.world import load_world
@@ -35,6 +35,16 @@ def test_commands_and_outcomes():
     assert episode_outcome(Outcome.REACHED) == "reached"
     assert episode_outcome(Outcome.COLLIDED) == "collided"
     assert episode_outcome(Outcome.RUNNING) == "timed_out"
+
+
+def test_planner_outcomes():
+    """When the planner decides: its success counts only with the true position within the tolerance, and the
+    simulator's own end of the episode comes first."""
+    assert planner_outcome(True, 0.19, 0.2, Outcome.RUNNING) == "reached"
+    assert planner_outcome(True, 0.21, 0.2, Outcome.RUNNING) == "timed_out"  # stopped short, by its own estimate
+    assert planner_outcome(False, 0.05, 0.2, Outcome.RUNNING) == "timed_out"  # gave up beside the goal
+    assert planner_outcome(True, 0.05, 0.2, Outcome.COLLIDED) == "collided"
+    assert planner_outcome(True, 0.05, 0.2, Outcome.TIMED_OUT) == "timed_out"
 
 
 def test_policy_observation_is_navenvs():

@@ -129,6 +129,21 @@ class MoveBaseActionTest(unittest.TestCase):
             self.assertAlmostEqual(float(ours["path_length_m"]), float(theirs["path_length_m"]), places=6)
             self.assertAlmostEqual(float(ours["min_clearance_m"]), float(theirs["min_clearance_m"]), places=6)
 
+    def test_judged_by_the_planner_the_baseline_scores_the_same(self):
+        """judge:=planner: the bridge's episodes run on past the goal and the baseline's own success, on the true
+        pose at 0.2 m as the bridge's, decides: the same outcomes as the bridge's verdicts; the action counts may be
+        one more, where the step the server's stop command executes arrives before the action's result."""
+        summary, output_dir = self.run_evaluate_launch("episodes:=2", "judge:=planner")
+        self.assertEqual((summary["judge"], summary["goal_tolerance"], summary["planner_succeeded_off_goal"]),
+                         ("planner", 0.2, 0))
+        free_dir = self.temporary_dir("evaluate_free_")
+        targets = dataclasses.replace(self.targets, pairs=self.targets.pairs[:2])
+        evaluate_to_dir(NavEnv(load_world("Env-2"), ROSBOT, episode=EpisodeParams(max_steps=300)), BaselinePolicy(),
+                        targets, free_dir, 300, 0)
+        for ours, theirs in zip(read_rows(output_dir / "episodes.csv"), read_rows(free_dir / "episodes.csv")):
+            self.assertEqual(ours["outcome"], theirs["outcome"])
+            self.assertIn(int(ours["actions"]) - int(theirs["actions"]), (0, 1))
+
     def test_evaluate_launch_with_perfect_odometry_says_so(self):
         summary, _ = self.run_evaluate_launch("episodes:=1", "perfect_odometry:=true")
         self.assertEqual((summary["episodes"], summary["odometry"]), (1, "perfect"))

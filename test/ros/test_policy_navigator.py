@@ -24,6 +24,7 @@ from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, wait_for  # test/ros/wall_clock
 
 from rl_slam.eval.targets import targets_for
 from rl_slam.msg import EpisodeStatus
+from rl_slam.nodes.policy_navigator import PolicyNavigatorParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
 from rl_slam.srv import ResetEpisode
@@ -33,6 +34,8 @@ SHORT_PAIR = 81
 LONGER_PAIR = 1
 """One it needed 189 actions for: time to cancel it mid-way."""
 MAP_RESOLUTION = 0.05
+BRAKING_M = 0.035
+"""The ROSbot's travel while it stops from 0.25 m/s at 1 m/s^2 (3.1 cm)."""
 
 
 def true_map(world):
@@ -82,7 +85,7 @@ class PolicyNavigatorTest(unittest.TestCase):
         cls.fake_scan = rospy.Publisher("nobody/scan", LaserScan, queue_size=1, latch=True)
 
     def start_episode(self, pair):
-        """The bridge's episode at the pair's start with its goal (the bridge holds the robot once it is reached)."""
+        """The bridge's episode at the pair's start with its goal (an episode that ends only at a collision)."""
         start_episode(self.reset, self.latest, pair, WARM_UP_TIMEOUT)
 
     def stopped(self):
@@ -97,10 +100,13 @@ class PolicyNavigatorTest(unittest.TestCase):
         self.assertTrue(wait_for(done.is_set, 60.0), "no result within 60 s")
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_goal_status_text())
         self.assertIn("goal reached", self.client.get_goal_status_text())
-        self.assertEqual(self.latest["status"].outcome, EpisodeStatus.REACHED)  # the true pose is there too
+        self.assertTrue(wait_for(self.stopped), "no zero velocity at the goal")
+        # Odometry without drift: the true pose is there too, braking from at most 0.25 m/s at 1 m/s^2 included.
+        tolerance = rospy.get_param("policy_navigator/goal_tolerance", PolicyNavigatorParams.goal_tolerance)
+        self.assertLessEqual(self.latest["status"].goal_distance, tolerance + BRAKING_M)
+        self.assertEqual(self.latest["status"].outcome, EpisodeStatus.RUNNING)
         self.assertGreater(len(feedback), 10)
         self.assertEqual(feedback[-1].base_position.header.frame_id, "odom")
-        self.assertTrue(wait_for(self.stopped), "no zero velocity at the goal")
         view = self.latest["policy_scan"]
         self.assertEqual((len(view.ranges), view.header.frame_id), (40, "base_link"))
         self.assertTrue(any(0.2 <= r <= 2.0 for r in view.ranges), "the policy saw no obstacle in Env-1")

@@ -79,6 +79,16 @@ def episode_outcome(bridge_outcome: Outcome) -> str:
     return {Outcome.REACHED: "reached", Outcome.COLLIDED: "collided"}.get(bridge_outcome, "timed_out")
 
 
+def planner_outcome(succeeded: bool, true_distance: float, goal_tolerance: float, bridge_outcome: Outcome) -> str:
+    """The EpisodeRecord outcome of a goal the planner ended, where the planner decides when it has arrived (the
+    evaluator's judge planner): the simulator's own end of the episode if it came first (a collision, its time-out);
+    else reached if the planner succeeded with the true position within goal_tolerance of the goal, and timed out
+    if it gave up or stopped short."""
+    if bridge_outcome != Outcome.RUNNING:
+        return episode_outcome(bridge_outcome)
+    return "reached" if succeeded and true_distance <= goal_tolerance else "timed_out"
+
+
 def trajectory_metrics(world: World, robot_radius: float, xy: np.ndarray) -> Tuple[float, float]:
     """(path length m, minimum clearance m) of an (N, 2) true trajectory, as the ROS-free runner measures them;
     NaN for both without a pose."""

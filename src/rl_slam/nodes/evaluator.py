@@ -7,9 +7,11 @@ reseeds episode i), the goal to `move_base` stamped with the episode's first ste
 action's end or the bridge's end of the episode, whichever comes first. The bridge judges on the true pose: its
 episode status gives the outcome (reached, collided, timed out) and the number of actions (steps); a goal that ends
 while the bridge's episode still runs (the planner gave up, or the wall-clock limit cancelled it) counts as timed
-out. In realtime mode (for the real move_base) steps are control periods from the reset on, those before the
-planner's first command included. Path length and minimum clearance come from sim_bridge/ground_truth (NaN where the
-bridge published none).
+out. With judge planner the planner decides instead, as a robot without ground truth must: a goal is reached when
+the action succeeds with the true position within goal_tolerance of the goal (the bridge's episodes then must not
+end at their goal); a collision or the bridge's time-out still ends it. In realtime mode (for the real move_base)
+steps are control periods from the reset on, those before the planner's first command included. Path length and
+minimum clearance come from sim_bridge/ground_truth (NaN where the bridge published none).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import actionlib
 import numpy as np
@@ -29,7 +31,7 @@ from geometry_msgs.msg import Point, Pose2D
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from nav_msgs.msg import Odometry
 
-from rl_slam.eval.goal_execution import episode_outcome, trajectory_metrics
+from rl_slam.eval.goal_execution import episode_outcome, planner_outcome, trajectory_metrics
 from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
 from rl_slam.eval.targets import TargetList, TargetPair, targets_for
 from rl_slam.msg import EpisodeStatus
@@ -40,6 +42,7 @@ from rl_slam.sim.robot import RobotModel, get_robot
 from rl_slam.sim.world import World, load_world
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
 
+JUDGES = ("bridge", "planner")
 GRACE_S = 2.0
 """Wall-clock seconds to wait for messages that are already on their way: the episode's first status after a
 reset, the bridge's final status after the action's result, the goal's result after a cancel."""
@@ -61,6 +64,17 @@ class EvaluatorParams:
     """Wall-clock seconds per episode; past them the goal is cancelled and the episode counts as timed out."""
     server_timeout: float = 60.0
     """Wall-clock seconds to wait for the bridge's reset service and the move_base action server."""
+    judge: str = "bridge"
+    """bridge: the bridge's episode outcome (reached within its episode/goal_tolerance of the true pose, the paper's
+    d_min, whatever the planner reports); planner: the planner's own result, checked against the true pose."""
+    goal_tolerance: float = 0.2
+    """judge planner: m from the goal the true position may lie when the action succeeds."""
+
+    def __post_init__(self) -> None:
+        if self.judge not in JUDGES:
+            raise ValueError(f"judge must be one of {', '.join(JUDGES)}, got '{self.judge}'")
+        if self.goal_tolerance <= 0.0:
+            raise ValueError(f"goal_tolerance must be > 0, got {self.goal_tolerance}")
 
 
 class EvaluationError(RuntimeError):
@@ -81,11 +95,16 @@ class EvaluatorNode:
         self._latest: Dict[int, EpisodeStatus] = {}
         self._final: Dict[int, EpisodeStatus] = {}
         self._truth_xy: Dict[int, Tuple[float, float]] = {}  # true (x, y) by stamp (ns) since the last episode
+        self.off_goal = 0
+        """judge planner: goals whose action succeeded with the true position beyond goal_tolerance."""
         # Unbounded queues: a status or pose dropped while this node is starved of CPU would change a record.
         rospy.Subscriber("sim_bridge/episode_status", EpisodeStatus, self._on_status, queue_size=None,
                          tcp_nodelay=True)
         self._truth = rospy.Subscriber("sim_bridge/ground_truth", Odometry, self._on_truth, queue_size=None,
                                        tcp_nodelay=True)
+        if params.judge == "planner" and float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2)) > 0.0:
+            raise EvaluationError("judge planner needs a bridge whose episodes do not end at their goal: set "
+                                  "sim_bridge/episode/goal_tolerance to 0 (evaluate.launch judge:=planner does)")
         self._connect()
 
     def _connect(self) -> None:
@@ -160,9 +179,12 @@ class EvaluatorNode:
         goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = pair.goal
         goal.target_pose.pose.orientation.w = 1.0
         action_done = threading.Event()
-        self._client.send_goal(goal, done_cb=lambda state, result: self._notify(action_done))
+        at_result: List[EpisodeStatus] = []  # the bridge's latest status when the action ended
+        self._client.send_goal(goal, done_cb=lambda state, result: self._notify(action_done, at_result, episode))
         in_time = self._wait(lambda: action_done.is_set() or episode in self._final, self.params.episode_timeout)
         if action_done.is_set():
+            if self.params.judge == "planner":
+                return self._record_planner_verdict(index, episode, first_stamp, at_result[0])
             # The server judged a step whose status, if it ended the episode, is on its way here too.
             self._wait(lambda: episode in self._final, GRACE_S)
         else:
@@ -174,30 +196,52 @@ class EvaluatorNode:
             self._wait(action_done.is_set, GRACE_S)
         return self._record(index, episode, first_stamp)
 
-    def _notify(self, event: threading.Event) -> None:
+    def _notify(self, event: threading.Event, at_result: List[EpisodeStatus], episode: int) -> None:
         with self._lock:
+            at_result.append(self._latest[episode])
             event.set()
             self._lock.notify_all()
 
-    def _record(self, index: int, episode: int, first_stamp: rospy.Time) -> EpisodeRecord:
+    def _record_planner_verdict(self, index: int, episode: int, first_stamp: rospy.Time,
+                                at_result: EpisodeStatus) -> EpisodeRecord:
+        """judge planner: the record of a goal the planner ended, judged by planner_outcome."""
+        bridge_outcome = Outcome(at_result.outcome)
+        state, text = self._client.get_state(), self._client.get_goal_status_text()
+        outcome = planner_outcome(state == GoalStatus.SUCCEEDED, at_result.goal_distance, self.params.goal_tolerance,
+                                  bridge_outcome)
+        if bridge_outcome != Outcome.RUNNING:  # the bridge ended the episode first: up to its final status
+            with self._lock:
+                at_result = self._final[episode]
+        elif state == GoalStatus.SUCCEEDED and outcome != "reached":
+            self.off_goal += 1
+            rospy.logwarn("evaluator: episode %d: the planner succeeded (%s) %.3f m from the goal: not reached",
+                          index, text, at_result.goal_distance)
+        elif outcome != "reached":
+            rospy.loginfo("evaluator: episode %d: the goal ended %s: %s", index, GoalStatus.to_string(state), text)
+        return self._record(index, episode, first_stamp, at_result, outcome)
+
+    def _record(self, index: int, episode: int, first_stamp: rospy.Time, last: Optional[EpisodeStatus] = None,
+                outcome: Optional[str] = None) -> EpisodeRecord:
+        """The episode up to its final status (or `last`, with the given `outcome`, where the planner decided)."""
         with self._lock:
             final = self._final.get(episode)
-            last = final if final is not None else self._latest[episode]
+            if last is None:
+                last = final if final is not None else self._latest[episode]
             end = last.header.stamp.to_nsec()
         # The last step's pose comes on its own topic and may still be on its way.
         self._wait(lambda: end in self._truth_xy, GRACE_S if self._truth.get_num_connections() > 0 else 0.0)
         with self._lock:
             xy = np.array([self._truth_xy[s] for s in sorted(self._truth_xy) if first_stamp.to_nsec() <= s <= end])
             self._truth_xy = {s: p for s, p in self._truth_xy.items() if s > end}
-        if final is None:
+        if final is None and outcome is None:
             rospy.logwarn("evaluator: episode %d: the goal ended (%s: %s) while the bridge's episode ran: counted "
                           "as timed out", index, GoalStatus.to_string(self._client.get_state()),
                           self._client.get_goal_status_text())
         if len(xy) == 0:
             rospy.logwarn_once("evaluator: no sim_bridge/ground_truth: path length and clearance are NaN")
         path_length, clearance = trajectory_metrics(self.world, self.robot.radius, xy)
-        return EpisodeRecord(index=index, outcome=episode_outcome(Outcome(last.outcome)), actions=last.step,
-                             path_length_m=path_length, time_s=last.step * self.control_period,
+        return EpisodeRecord(index=index, outcome=outcome or episode_outcome(Outcome(last.outcome)),
+                             actions=last.step, path_length_m=path_length, time_s=last.step * self.control_period,
                              min_clearance_m=clearance)
 
 
@@ -227,9 +271,13 @@ def main() -> None:
         output_dir = Path(params.output_dir).expanduser()
         rospy.loginfo("evaluator: %s on %d pairs of %s through the move_base action, seed %d, into %s",
                       params.planner, len(targets.pairs), world.name, params.seed, output_dir)
-        records = EvaluatorNode(params, world, robot).run(targets)
+        evaluator = EvaluatorNode(params, world, robot)
+        records = evaluator.run(targets)
+        judged = ({"judge": "planner", "goal_tolerance": params.goal_tolerance,
+                   "planner_succeeded_off_goal": evaluator.off_goal} if params.judge == "planner" else
+                  {"judge": "bridge", "goal_tolerance": rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2)})
         summary = write_results(output_dir, records, {
-            "world": world.name, "robot": robot.name, "planner": params.planner, "seed": params.seed,
+            **judged, "world": world.name, "robot": robot.name, "planner": params.planner, "seed": params.seed,
             "max_actions": rospy.get_param("sim_bridge/episode/max_steps", 1000),
             "odometry": _bridge_odometry(), "interface": "move_base_msgs/MoveBaseAction",
             "wall_time_s": round(time.monotonic() - started, 1)})

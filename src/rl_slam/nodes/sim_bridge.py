@@ -326,7 +326,8 @@ def _laser_scan(stamp, frame: str, params: LidarParams, ranges, period: float) -
 
 
 def _markers(nav: NavigationSim, params: BridgeParams) -> MarkerArray:
-    """The world's obstacles, the goal (a disc of radius goal_tolerance) and the robot's footprint, for RViz."""
+    """The world's obstacles, the goal (a disc of radius goal_tolerance; none where episodes do not end at their
+    goal) and the robot's footprint, for RViz."""
     world = nav.world
     stamp = _stamp(nav.simulator)
     markers = MarkerArray()
@@ -353,10 +354,11 @@ def _markers(nav: NavigationSim, params: BridgeParams) -> MarkerArray:
                                                                    world.height / 2)
         m.scale.x = m.scale.y = 2.0 * cylinder.radius
         m.scale.z = world.height
-    goal = marker(Marker.CYLINDER, params.world_frame, "goal", (0.33, 0.51, 0.21, 0.8))
-    goal.pose.position.x, goal.pose.position.y = nav.episode.goal
-    goal.scale.x = goal.scale.y = 2.0 * nav.params.goal_tolerance
-    goal.scale.z = 0.02
+    if nav.params.goal_tolerance > 0.0:
+        goal = marker(Marker.CYLINDER, params.world_frame, "goal", (0.33, 0.51, 0.21, 0.8))
+        goal.pose.position.x, goal.pose.position.y = nav.episode.goal
+        goal.scale.x = goal.scale.y = 2.0 * nav.params.goal_tolerance
+        goal.scale.z = 0.02
     robot = nav.simulator.robot
     body = marker(Marker.CUBE, params.base_frame, "robot", (0.18, 0.46, 0.71, 0.9))
     body.frame_locked = True

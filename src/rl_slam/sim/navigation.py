@@ -16,11 +16,17 @@ from .world import World
 @dataclass(frozen=True)
 class EpisodeParams:
     goal_tolerance: float = 0.2
-    """d_min (m): the goal is reached when the robot's centre is this close to it."""
+    """d_min (m): the goal is reached when the robot's centre is this close to it; 0: episodes do not end at their
+    goal (a robot driven by a planner that decides for itself when it has arrived)."""
     min_goal_distance: float = 1.0
     """Straight-line distance (m) a sampled goal keeps from the start."""
     max_steps: int = 1000
-    """Steps after which an episode times out (the paper: 1000 in training, 300 in evaluation)."""
+    """Steps after which an episode times out (the paper: 1000 in training, 300 in evaluation); 0: never."""
+
+    def __post_init__(self) -> None:
+        if self.goal_tolerance < 0.0 or self.max_steps < 0:
+            raise ValueError(f"goal_tolerance and max_steps must be >= 0, got {self.goal_tolerance} and "
+                             f"{self.max_steps}")
 
 
 @dataclass(frozen=True)
@@ -109,9 +115,9 @@ class NavigationSim:
         distance = self.goal_distance()
         if result.collided:
             self.outcome = Outcome.COLLIDED
-        elif distance <= self.params.goal_tolerance:
+        elif self.params.goal_tolerance > 0.0 and distance <= self.params.goal_tolerance:
             self.outcome = Outcome.REACHED
-        elif self.steps >= self.params.max_steps:
+        elif 0 < self.params.max_steps <= self.steps:
             self.outcome = Outcome.TIMED_OUT
         else:
             self.outcome = Outcome.RUNNING

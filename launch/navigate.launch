@@ -13,7 +13,8 @@
   <arg name="cmd_vel" default="cmd_vel" doc="geometry_msgs/Twist topic the base executes"/>
   <arg name="global_frame" default="odom" doc="frame goals are held in (odom: map-less; map: with a localizer)"/>
   <arg name="base_frame" default="base_link" doc="the robot's frame"/>
-  <arg name="goal_tolerance" default="0.2" doc="m from the goal for success"/>
+  <arg name="goal_tolerance" default="0.1"
+       doc="m of the robot's own pose from the goal for success: 0.1 on odometry alone, 0.15 with a localizer (README)"/>
   <arg name="max_duration" default="120" doc="s after which a goal is aborted (0: none)"/>
   <arg name="collision_guard" default="true" doc="stop before a command would bring the robot into the scan's returns"/>
   <arg name="safety_margin" default="0.01" doc="m the footprint keeps from every scan return"/>

@@ -18,8 +18,9 @@ from rl_slam.sim.odometry import Pose2D
 
 @dataclass(frozen=True)
 class NavigatorParams:
-    goal_tolerance: float = 0.2
-    """A goal succeeds when the estimated pose is this close to it (m): the simulator's d_min."""
+    goal_tolerance: float = 0.1
+    """A goal succeeds when the estimated pose is this close to it (m): half the simulator's d_min (0.2), so that
+    an estimate some centimetres off still stops the robot within d_min of the goal."""
     max_duration: float = 120.0
     """Seconds after which a goal is aborted; 0: none."""
 

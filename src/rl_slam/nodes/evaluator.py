@@ -240,9 +240,12 @@ class EvaluatorNode:
         if len(xy) == 0:
             rospy.logwarn_once("evaluator: no sim_bridge/ground_truth: path length and clearance are NaN")
         path_length, clearance = trajectory_metrics(self.world, self.robot.radius, xy)
-        return EpisodeRecord(index=index, outcome=outcome or episode_outcome(Outcome(last.outcome)),
-                             actions=last.step, path_length_m=path_length, time_s=last.step * self.control_period,
-                             min_clearance_m=clearance)
+        outcome = outcome or episode_outcome(Outcome(last.outcome))
+        if outcome == "timed_out":  # how near it came tells a planner that gives up early from one that is lost
+            rospy.loginfo("evaluator: episode %d timed out after %d actions, %.2f m from the goal", index, last.step,
+                          last.goal_distance)
+        return EpisodeRecord(index=index, outcome=outcome, actions=last.step, path_length_m=path_length,
+                             time_s=last.step * self.control_period, min_clearance_m=clearance)
 
 
 def write_results(output_dir: Path, records: List[EpisodeRecord], extra: Dict[str, Any]) -> Dict[str, Any]:

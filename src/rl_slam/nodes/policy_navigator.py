@@ -59,8 +59,8 @@ class PolicyNavigatorParams:
     """The robot's frame."""
     control_rate: float = 10.0
     """Hz: the simulator's 10 Hz, the rate the policy was trained at."""
-    goal_tolerance: float = 0.2
-    """Distance (m) from the goal for success: the simulator's d_min."""
+    goal_tolerance: float = NavigatorParams.goal_tolerance
+    """Distance (m) of the robot's own pose from the goal for success: half the simulator's d_min."""
     max_duration: float = 120.0
     """Seconds after which a goal is aborted; 0: none."""
     input_timeout: float = 0.5

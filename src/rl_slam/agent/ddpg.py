@@ -45,9 +45,9 @@ def configure_torch() -> None:
     matrix products allowed to round their inputs to bfloat16, accumulating in float32, where the CPU multiplies
     bfloat16 natively (AMX, AVX512-BF16): updates about 10 % faster here (README "Training"); no change elsewhere.
 
-    The thread count and the flush hold for the calling thread only (OpenMP's and the CPU's per-thread state): call
-    it again in every other thread that runs torch, such as an action server's. A policy acting in a thread that had
-    not called it cost 7-14x its CPU time here (a second OpenMP thread spinning beside it)."""
+    OpenMP's thread count holds for the calling thread only (threads started after the call inherit the flush, not
+    the count): call it again in every other thread that runs torch, such as an action server's. A policy acting in
+    a thread that had not called it cost 7-14x its CPU time here (a second OpenMP thread spinning beside it)."""
     torch.set_num_threads(1)
     # numpy works out a float type's limits on first use; after the flush the smallest subnormal reads 0, which
     # Debian 13's numpy warns about in every process (gymnasium's spaces ask): work them out before it.

@@ -272,6 +272,25 @@ def test_actor_policy_runs_without_exploration_and_records_collisions_and_timeou
     assert not any(driving.explore_flags + standing.explore_flags)
 
 
+@pytest.mark.parametrize("count", [0, -3])
+def test_a_target_list_cut_to_no_pairs_is_refused(count):
+    # A slice would give no pairs for 0 and all but the last three for -3.
+    with pytest.raises(ValueError, match="at least 1 target pair"):
+        targets_for(load_world("Env-1"), ROSBOT).first(count)
+
+
+@pytest.mark.parametrize("option, value, message", [
+    ("--episodes", "-3", "an evaluation needs at least 1 target pair, got -3"),
+    ("--max-steps", "0", "--max-steps must be at least 1, got 0")])
+def test_evaluate_cli_refuses_counts_below_one_in_one_line(tmp_path, option, value, message):
+    script = Path(__file__).resolve().parents[2] / "scripts" / "evaluate"
+    result = subprocess.run([sys.executable, str(script), "--policy", "baseline", "--world", "Env-1", option, value,
+                             "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert result.returncode == 1
+    assert [line for line in result.stderr.splitlines() if line.startswith("evaluate:")] == [f"evaluate: {message}"]
+    assert not (tmp_path / "out").exists()
+
+
 def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does(tmp_path):
     configure_torch()  # as the CLI: the same matrix products
     params = DDPGParams(hidden_units=32)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
 with resume:=true continues the first, and with repeatable:=true another run of the same seed repeats the first,
-rewards included; a corrupt checkpoint ends the launch with a clear error."""
+rewards included; a corrupt checkpoint or a bad parameter ends the launch with a clear error."""
 
 import csv
 import json
@@ -41,6 +41,10 @@ class TrainLaunchTest(unittest.TestCase):
         run = train(output_dir, 3, resume=True, timeout=90)
         self.assertIn("checkpoint.pt: not a readable checkpoint", run.stdout, run.stdout[-3000:])
         self.assertEqual((output_dir / "checkpoint.pt").read_bytes(), b"not a checkpoint")  # nothing lost
+
+    def test_a_bad_parameter_ends_the_launch_with_a_clear_error(self):
+        run = roslaunch("train.launch", [f"output_dir:={self.output_dir()}", "eval_episodes:=0"], 90)
+        self.assertIn("ddpg_agent: ~eval_episodes must be >= 1, got 0", run.stdout, run.stdout[-3000:])
 
     def test_train_then_resume(self):
         output_dir = self.output_dir()

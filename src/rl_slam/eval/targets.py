@@ -66,6 +66,8 @@ class TargetList:
 
     def first(self, count: Optional[int]) -> "TargetList":
         """The list cut to its first `count` pairs (None: all), as evaluations on fewer targets use it."""
+        if count is not None and count < 1:  # a slice would take "all but the last" for a negative count
+            raise ValueError(f"an evaluation needs at least 1 target pair, got {count}")
         return self if count is None else replace(self, pairs=self.pairs[:count])
 
 

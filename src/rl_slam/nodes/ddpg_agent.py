@@ -75,6 +75,12 @@ class AgentNodeParams:
     def __post_init__(self) -> None:
         if self.max_train_minutes < 0:
             raise ValueError(f"~max_train_minutes must be >= 0 (0: no time budget), got {self.max_train_minutes}")
+        for name in ("max_env_steps", "validate_every"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"~{name} must be >= 0 (0: none), got {getattr(self, name)}")
+        for name in ("episodes", "checkpoint_every", "eval_episodes", "eval_max_steps", "validation_episodes"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"~{name} must be >= 1, got {getattr(self, name)}")
 
 
 def _git_sha() -> str:

@@ -4,6 +4,7 @@ import math
 import threading
 from concurrent.futures import Future
 
+import pytest
 import torch
 
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
@@ -11,6 +12,7 @@ from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train, updates_due
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.eval.metrics import summarise
+from rl_slam.eval import training_run
 from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
 from rl_slam.eval.targets import draw_targets
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
@@ -195,3 +197,13 @@ def test_updates_per_step_below_and_above_one_spreads_the_updates_evenly(tmp_pat
         # Updates begin at the step the buffer holds learning_starts transitions.
         starts = PARAMS.learning_starts
         assert agent.updates == math.floor(counters["env_steps"] * ratio) - math.floor(starts * ratio) > 0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--steps", "0"], "--steps and --eval-episodes must be at least 1, got 0 and 50"),
+    (["--ddpg", "tau=fast"], "DDPG parameter 'tau' takes a number, got 'fast'"),
+    (["--ddpg", "speed=1"], "unknown DDPG parameter 'speed'")])
+def test_tune_reward_refuses_bad_arguments_in_one_line(tmp_path, capsys, argv, message):
+    assert training_run.main(["--out", str(tmp_path / "out"), *argv]) == 1
+    assert capsys.readouterr().err == f"tune_reward: {message}\n"
+    assert not (tmp_path / "out").exists()

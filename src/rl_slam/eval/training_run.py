@@ -47,7 +47,13 @@ def parse_overrides(items):
         if not hasattr(defaults, key):
             raise ValueError(f"unknown DDPG parameter '{key}'")
         kind = type(getattr(defaults, key))
-        overrides[key] = value == "true" if kind is bool else kind(float(value))
+        if kind is bool:
+            overrides[key] = value == "true"
+            continue
+        try:
+            overrides[key] = kind(float(value))
+        except ValueError:
+            raise ValueError(f"DDPG parameter '{key}' takes a number, got '{value}'") from None
     return overrides
 
 
@@ -74,6 +80,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     configure_torch()
     try:
+        if args.steps < 1 or args.eval_episodes < 1:
+            raise ValueError(f"--steps and --eval-episodes must be at least 1, got {args.steps} and "
+                             f"{args.eval_episodes}")
         overrides = parse_overrides(args.ddpg)
         ddpg = load_params(args.config, **overrides)
         reward = RewardParams(shaped=not args.standard, reached_reward=args.reached, collision_reward=args.collision,

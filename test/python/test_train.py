@@ -11,8 +11,8 @@ from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train, updates_due
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.eval.metrics import summarise
 from rl_slam.eval import training_run
+from rl_slam.eval.metrics import summarise
 from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
 from rl_slam.eval.targets import draw_targets
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec

@@ -202,6 +202,8 @@ def test_updates_per_step_below_and_above_one_spreads_the_updates_evenly(tmp_pat
 @pytest.mark.parametrize("argv, message", [
     (["--steps", "0"], "--steps and --eval-episodes must be at least 1, got 0 and 50"),
     (["--ddpg", "tau=fast"], "DDPG parameter 'tau' takes a number, got 'fast'"),
+    (["--ddpg", "batch_size=64.5"], "DDPG parameter 'batch_size' takes a whole number, got '64.5'"),
+    (["--ddpg", "twin_critics=yes"], "DDPG parameter 'twin_critics' takes true or false, got 'yes'"),
     (["--ddpg", "speed=1"], "unknown DDPG parameter 'speed'")])
 def test_tune_reward_refuses_bad_arguments_in_one_line(tmp_path, capsys, argv, message):
     assert training_run.main(["--out", str(tmp_path / "out"), *argv]) == 1

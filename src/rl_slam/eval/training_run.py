@@ -48,12 +48,17 @@ def parse_overrides(items):
             raise ValueError(f"unknown DDPG parameter '{key}'")
         kind = type(getattr(defaults, key))
         if kind is bool:
+            if value not in ("true", "false"):
+                raise ValueError(f"DDPG parameter '{key}' takes true or false, got '{value}'")
             overrides[key] = value == "true"
             continue
         try:
-            overrides[key] = kind(float(value))
+            number = float(value)
         except ValueError:
             raise ValueError(f"DDPG parameter '{key}' takes a number, got '{value}'") from None
+        if kind is int and not number.is_integer():
+            raise ValueError(f"DDPG parameter '{key}' takes a whole number, got '{value}'")
+        overrides[key] = kind(number)
     return overrides
 
 

@@ -3,9 +3,11 @@ import math
 import numpy as np
 import pytest
 
+from rl_slam.reward.landscape import write_reward_landscape
 from rl_slam.reward.params import RewardParams
 from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
 from rl_slam.sim.outcome import Outcome
+from rl_slam.sim.world import load_world
 
 SHAPED = RewardParams(shaped=True, decay_rate=0.25, dense_scale=0.1)
 STANDARD = RewardParams(shaped=False, decay_rate=0.25, dense_scale=0.1)
@@ -68,3 +70,11 @@ def test_occupied_cells_in_view_respects_fov_and_range():
 def test_bad_inputs_are_rejected(distance, confidence):
     with pytest.raises(ValueError):
         compute_reward(distance, Outcome.RUNNING, np.array([]), confidence, SHAPED)
+
+
+@pytest.mark.parametrize("goal, reason", [((0.3, 0.4), "inside an obstacle"), ((9.0, 0.0), "outside the room"),
+                                          ((math.nan, 0.0), "must be finite")])
+def test_reward_landscape_refuses_a_goal_no_robot_could_reach(tmp_path, goal, reason):
+    with pytest.raises(ValueError, match=reason):
+        write_reward_landscape(load_world("Env-1"), goal, tmp_path / "landscape.png")
+    assert not (tmp_path / "landscape.png").exists()

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from rl_slam.eval.goal_execution import (ABORTED, SUCCEEDED, action_to_command, episode_outcome, judge_goal,
-                                         planner_outcome, policy_observation, trajectory_metrics)
+                                         planner_outcome, policy_observation, server_goal_tolerance,
+                                         trajectory_metrics)
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.outcome import Outcome
 from rl_slam.sim.world import load_world
@@ -45,6 +46,11 @@ def test_planner_outcomes():
     assert planner_outcome(False, 0.05, 0.2, Outcome.RUNNING) == "timed_out"  # gave up beside the goal
     assert planner_outcome(True, 0.05, 0.2, Outcome.COLLIDED) == "collided"
     assert planner_outcome(True, 0.05, 0.2, Outcome.TIMED_OUT) == "timed_out"
+
+
+def test_the_servers_goal_tolerance_follows_the_bridge_unless_the_bridge_leaves_the_goal_to_it():
+    assert server_goal_tolerance(0.15) == 0.15
+    assert server_goal_tolerance(0.0) == 0.2  # sim.launch demo:=false: a tolerance of 0 would never succeed
 
 
 def test_policy_observation_is_navenvs():

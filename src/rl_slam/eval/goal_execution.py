@@ -13,6 +13,7 @@ import numpy as np
 
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.sim.lidar import LidarParams, to_observation
+from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.odometry import Pose2D
 from rl_slam.sim.outcome import Outcome
 from rl_slam.sim.world import World
@@ -21,6 +22,13 @@ SUCCEEDED = "succeeded"
 ABORTED = "aborted"
 SAME_GOAL_M = 1e-3
 """The bridge's episode goal is the action's goal when they lie this close (m): target files hold millimetres."""
+
+
+def server_goal_tolerance(bridge_goal_tolerance: float) -> float:
+    """The action server's default goal tolerance (m): the bridge's episode/goal_tolerance, so that the server and
+    the bridge agree when a goal is reached; where the bridge's episodes do not end at their goal (0: a planner
+    decides for itself) the paper's d_min, EpisodeParams' default."""
+    return bridge_goal_tolerance if bridge_goal_tolerance > 0.0 else EpisodeParams.goal_tolerance
 
 
 @dataclass(frozen=True)

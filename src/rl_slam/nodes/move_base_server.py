@@ -32,7 +32,8 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 from rl_slam.baseline.planner import BaselinePlanner
-from rl_slam.eval.goal_execution import SUCCEEDED, action_to_command, judge_goal, policy_observation
+from rl_slam.eval.goal_execution import (SUCCEEDED, action_to_command, judge_goal, policy_observation,
+                                         server_goal_tolerance)
 from rl_slam.eval.runner import load_actor
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
@@ -59,9 +60,15 @@ class MoveBaseServerParams:
     max_actions: int = 300
     """Actions after which a goal is aborted (the paper's 300 in evaluation)."""
     goal_tolerance: float = 0.2
-    """A goal succeeds when the robot's centre is this close (m); default: the bridge's ~episode/goal_tolerance."""
+    """A goal succeeds when the robot's centre is this close (m); default: the bridge's ~episode/goal_tolerance, or
+    0.2 where the bridge's episodes do not end at their goal (goal_execution.server_goal_tolerance)."""
     step_timeout: float = 10.0
     """Wall-clock seconds to wait for a step's observation before the goal is aborted."""
+
+    def __post_init__(self) -> None:
+        if self.max_actions < 1 or self.goal_tolerance <= 0.0 or self.step_timeout <= 0.0:
+            raise ValueError(f"~max_actions must be >= 1 and ~goal_tolerance and ~step_timeout > 0, got "
+                             f"{self.max_actions}, {self.goal_tolerance} and {self.step_timeout}")
 
 
 @dataclass(frozen=True)
@@ -146,8 +153,8 @@ class MoveBaseServerNode:
         self._server = actionlib.SimpleActionServer("move_base", MoveBaseAction, self._execute, auto_start=False)
         self._server.start()
         threading.Thread(target=self._publish_status, daemon=True).start()
-        rospy.loginfo("move_base_server: %s planner on the move_base action, at most %d actions per goal",
-                      params.planner, params.max_actions)
+        rospy.loginfo("move_base_server: %s planner on the move_base action, at most %d actions per goal, goals "
+                      "reached within %.2f m", params.planner, params.max_actions, params.goal_tolerance)
 
     def _store(self, msg, key: str) -> None:
         with self._arrived:
@@ -251,9 +258,9 @@ class MoveBaseServerNode:
 def main() -> None:
     rospy.init_node("move_base")
     try:
-        bridge_tolerance = rospy.get_param("sim_bridge/episode/goal_tolerance", MoveBaseServerParams.goal_tolerance)
+        bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.0))
         params = ros_params.load(MoveBaseServerParams, "~",
-                                 MoveBaseServerParams(goal_tolerance=float(bridge_tolerance)))
+                                 MoveBaseServerParams(goal_tolerance=server_goal_tolerance(bridge_tolerance)))
         if params.planner == "baseline":
             driver: Any = BaselineDriver(rospy.get_param("sim_bridge/world", "Env-1"),
                                          rospy.get_param("sim_bridge/robot", "rosbot"),

@@ -102,9 +102,14 @@ class EvaluatorNode:
                          tcp_nodelay=True)
         self._truth = rospy.Subscriber("sim_bridge/ground_truth", Odometry, self._on_truth, queue_size=None,
                                        tcp_nodelay=True)
-        if params.judge == "planner" and float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2)) > 0.0:
+        bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2))
+        if params.judge == "planner" and bridge_tolerance > 0.0:
             raise EvaluationError("judge planner needs a bridge whose episodes do not end at their goal: set "
                                   "sim_bridge/episode/goal_tolerance to 0 (evaluate.launch judge:=planner does)")
+        if params.judge == "bridge" and bridge_tolerance == 0.0:
+            raise EvaluationError("judge bridge needs a bridge whose episodes end at their goal, and "
+                                  "sim_bridge/episode/goal_tolerance is 0 (a free-driving bridge, as sim.launch "
+                                  "demo:=false): use judge planner")
         self._connect()
 
     def _connect(self) -> None:

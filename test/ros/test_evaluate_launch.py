@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
 """The move_base action interface: move_base_server_node (baseline) answers feedback, cancel and a goal in a foreign
-frame on this test's master; evaluate.launch drives the baseline through it on Env-2 targets and scores the same
-episodes as the ROS-free evaluator."""
+frame on this test's master, and beside a free-driving bridge keeps the paper's tolerance; evaluate_node refuses a
+judge that does not fit the bridge; evaluate.launch drives the baseline through the server on Env-2 targets and
+scores the same episodes as the ROS-free evaluator."""
 
+import contextlib
 import csv
 import dataclasses
 import json
 import shutil
+import subprocess
 import tempfile
 import threading
 import unittest
@@ -39,6 +42,22 @@ LONG_PAIR = 1
 def read_rows(path):
     with path.open() as stream:
         return list(csv.DictReader(stream))
+
+
+@contextlib.contextmanager
+def free_driving_bridge_parameter():
+    """The bridge's episode/goal_tolerance as a free-driving bridge has it (0), for nodes started meanwhile; the
+    running bridge read its own (here its default: no parameter) at its start."""
+    name = "sim_bridge/episode/goal_tolerance"
+    kept = rospy.get_param(name, None)
+    rospy.set_param(name, 0.0)
+    try:
+        yield
+    finally:
+        if kept is None:
+            rospy.delete_param(name)
+        else:
+            rospy.set_param(name, kept)
 
 
 class MoveBaseActionTest(unittest.TestCase):
@@ -83,6 +102,33 @@ class MoveBaseActionTest(unittest.TestCase):
         self.client.send_goal(self.goal(pair, "base_link", first.header.stamp))
         self.assertTrue(wait_for(lambda: self.client.get_state() == GoalStatus.ABORTED))
         self.assertIn("frame 'base_link'", self.client.get_goal_status_text())
+
+    def test_a_judge_that_does_not_fit_the_bridges_episodes_is_refused(self):
+        output_dir = tempfile.mkdtemp(prefix="refused_evaluation_")
+        self.addCleanup(shutil.rmtree, output_dir, ignore_errors=True)
+
+        def refusal(judge):
+            run = subprocess.run(["rosrun", "rl_slam", "evaluate_node", "__name:=refused_evaluator",
+                                  f"_judge:={judge}", f"_output_dir:={output_dir}"], capture_output=True, text=True,
+                                 timeout=TIMEOUT)
+            self.assertNotEqual(run.returncode, 0)
+            return run.stdout + run.stderr
+
+        # This master's bridge ends its episodes at the goal.
+        self.assertIn("judge planner needs a bridge whose episodes do not end at their goal", refusal("planner"))
+        with free_driving_bridge_parameter():
+            self.assertIn("judge bridge needs a bridge whose episodes end at their goal", refusal("bridge"))
+
+    def test_beside_a_free_driving_bridge_the_server_falls_back_to_the_papers_tolerance(self):
+        with free_driving_bridge_parameter():
+            server = subprocess.Popen(["rosrun", "rl_slam", "move_base_server_node", "__ns:=tolerance_check"],
+                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            try:
+                started = next(line for line in server.stdout if "move_base_server:" in line)
+            finally:
+                server.kill()  # only its first line was wanted
+                server.wait(timeout=TIMEOUT)
+        self.assertIn("goals reached within 0.20 m", started)
 
     def test_load_world_moves_the_baseline_to_the_new_room(self):
         load = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)

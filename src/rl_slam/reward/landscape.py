@@ -42,12 +42,9 @@ def landscape(world: World, goal: Sequence[float], shaped: bool, confidence: flo
 def write_reward_landscape(world: World, goal: Sequence[float], path: Path, resolution: float = 0.05) -> Path:
     """Three panels side by side on one colour scale: standard, shaped at P = 0.5, shaped at P = 1.0. Raises
     ValueError for a goal that is not finite, lies outside the room or inside an obstacle."""
-    if not all(math.isfinite(v) for v in goal):
-        raise ValueError(f"goal must be finite, got ({goal[0]:g}, {goal[1]:g})")
-    if not world.contains(goal):
-        raise ValueError(f"goal ({goal[0]:g}, {goal[1]:g}) lies outside the room of '{world.name}'")
-    if world.signed_distance(goal)[0] <= 0.0:
-        raise ValueError(f"goal ({goal[0]:g}, {goal[1]:g}) lies inside an obstacle of '{world.name}'")
+    problem = world.point_problem("goal", goal)
+    if problem is not None:
+        raise ValueError(problem)
     import matplotlib
 
     matplotlib.use("Agg")

@@ -52,16 +52,11 @@ class FreeSpaceGrid:
     def standing_problem(self, what: str, xy: Sequence[float]) -> Optional[str]:
         """Why the robot cannot stand at xy (not finite, outside the room, inside an obstacle, too close to one),
         or None if it can; `what` names the point in the message."""
-        if not all(math.isfinite(v) for v in xy):
-            return f"{what} must be finite, got ({xy[0]}, {xy[1]})"
-        hx, hy = self.world.half_extent
-        if not self.world.contains(xy):
-            return (f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) lies outside the room [{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}] "
-                    f"of '{self.world.name}'")
-        clearance = float(self.world.signed_distance(xy)[0])
-        if clearance < 0.0:
-            return f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) lies inside an obstacle of '{self.world.name}'"
+        problem = self.world.point_problem(what, xy)
+        if problem is not None:
+            return problem
         if self.component(xy) == 0:
+            clearance = float(self.world.signed_distance(xy)[0])
             return (f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) is {clearance:.3f} m from an obstacle: the robot needs "
                     f"{self.clearance:.3f} m to stand there")
         return None

@@ -84,6 +84,19 @@ class World:
         hx, hy = self.half_extent
         return abs(xy[0]) < hx and abs(xy[1]) < hy
 
+    def point_problem(self, what: str, xy: Sequence[float]) -> Optional[str]:
+        """Why xy is no place in this room (not finite, outside the room, inside an obstacle), or None; `what` names
+        the point in the message."""
+        if not all(math.isfinite(v) for v in xy):
+            return f"{what} must be finite, got ({xy[0]}, {xy[1]})"
+        if not self.contains(xy):
+            hx, hy = self.half_extent
+            return (f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) lies outside the room [{-hx:g}, {hx:g}] x [{-hy:g}, {hy:g}] "
+                    f"of '{self.name}'")
+        if float(self.signed_distance(xy)[0]) < 0.0:
+            return f"{what} ({xy[0]:.3f}, {xy[1]:.3f}) lies inside an obstacle of '{self.name}'"
+        return None
+
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Distance (m) from each point of an (N, 2) array to the nearest obstacle or wall; negative inside one."""
         points = np.atleast_2d(np.asarray(points, dtype=float))

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The move_base action interface: move_base_server_node (baseline) answers feedback, cancel and a goal in a foreign
-frame on this test's master, and beside a free-driving bridge keeps the paper's tolerance; evaluate_node refuses a
-judge that does not fit the bridge; evaluate.launch drives the baseline through the server on Env-2 targets and
+frame on this test's master, beside a free-driving bridge keeps the paper's tolerance, and refuses bad parameters in
+one line; evaluate_node refuses a judge that does not fit the bridge; evaluate.launch drives the baseline through the server on Env-2 targets and
 scores the same episodes as the ROS-free evaluator."""
 
 import contextlib
@@ -129,6 +129,23 @@ class MoveBaseActionTest(unittest.TestCase):
                 server.kill()  # only its first line was wanted
                 server.wait(timeout=TIMEOUT)
         self.assertIn("goals reached within 0.20 m", started)
+
+    def test_the_server_refuses_bad_parameters_in_one_line(self):
+        def refusal(param):
+            # A name of its own each: a private parameter given with _name:= stays on the parameter server.
+            name = "refused_server_" + param.split(":=")[0].strip("_")
+            run = subprocess.run(["rosrun", "rl_slam", "move_base_server_node", f"__name:={name}", param],
+                                 capture_output=True, text=True, timeout=TIMEOUT)
+            self.assertNotEqual(run.returncode, 0, param)
+            fatal = [line for line in (run.stdout + run.stderr).splitlines() if "[FATAL]" in line]
+            self.assertEqual(len(fatal), 1, run.stdout + run.stderr)
+            return fatal[0]
+
+        self.assertIn("~max_actions must be >= 1", refusal("_max_actions:=0"))
+        self.assertIn("got 300, -0.1 and 10.0", refusal("_goal_tolerance:=-0.1"))
+        self.assertIn("got 300, 0.2 and 0.0", refusal("_step_timeout:=0.0"))
+        self.assertIn("~planner must be baseline or policy, got 'dwa'", refusal("_planner:=dwa"))
+        self.assertIn("~planner policy needs ~policy", refusal("_planner:=policy"))
 
     def test_load_world_moves_the_baseline_to_the_new_room(self):
         load = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)

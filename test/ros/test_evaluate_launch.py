@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """The move_base action interface: move_base_server_node (baseline) answers feedback, cancel and a goal in a foreign
 frame on this test's master, beside a free-driving bridge keeps the paper's tolerance, and refuses bad parameters in
-one line; evaluate_node refuses a judge that does not fit the bridge; evaluate.launch drives the baseline through the server on Env-2 targets and
-scores the same episodes as the ROS-free evaluator."""
+one line; evaluate_node refuses a judge that does not fit the bridge; evaluate.launch drives the baseline through the
+server on Env-2 targets and scores the same episodes as the ROS-free evaluator."""
 
 import contextlib
 import csv

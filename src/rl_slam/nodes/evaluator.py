@@ -36,7 +36,7 @@ from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
 from rl_slam.eval.targets import TargetList, TargetPair, targets_for
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
-from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.robot import RobotModel, get_robot
 from rl_slam.sim.world import World, load_world
@@ -102,11 +102,13 @@ class EvaluatorNode:
                          tcp_nodelay=True)
         self._truth = rospy.Subscriber("sim_bridge/ground_truth", Odometry, self._on_truth, queue_size=None,
                                        tcp_nodelay=True)
-        bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2))
-        if params.judge == "planner" and bridge_tolerance > 0.0:
+        # The bridge's d_min (0: its episodes do not end at their goal), which judge bridge scores by.
+        self.bridge_goal_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance",
+                                                           EpisodeParams.goal_tolerance))
+        if params.judge == "planner" and self.bridge_goal_tolerance > 0.0:
             raise EvaluationError("judge planner needs a bridge whose episodes do not end at their goal: set "
                                   "sim_bridge/episode/goal_tolerance to 0 (evaluate.launch judge:=planner does)")
-        if params.judge == "bridge" and bridge_tolerance == 0.0:
+        if params.judge == "bridge" and self.bridge_goal_tolerance == 0.0:
             raise EvaluationError("judge bridge needs a bridge whose episodes end at their goal, and "
                                   "sim_bridge/episode/goal_tolerance is 0 (a free-driving bridge, as sim.launch "
                                   "demo:=false): use judge planner")
@@ -283,10 +285,10 @@ def main() -> None:
         records = evaluator.run(targets)
         judged = ({"judge": "planner", "goal_tolerance": params.goal_tolerance,
                    "planner_succeeded_off_goal": evaluator.off_goal} if params.judge == "planner" else
-                  {"judge": "bridge", "goal_tolerance": rospy.get_param("sim_bridge/episode/goal_tolerance", 0.2)})
+                  {"judge": "bridge", "goal_tolerance": evaluator.bridge_goal_tolerance})
         summary = write_results(output_dir, records, {
             **judged, "world": world.name, "robot": robot.name, "planner": params.planner, "seed": params.seed,
-            "max_actions": rospy.get_param("sim_bridge/episode/max_steps", 1000),
+            "max_actions": rospy.get_param("sim_bridge/episode/max_steps", EpisodeParams.max_steps),
             "odometry": _bridge_odometry(), "interface": "move_base_msgs/MoveBaseAction",
             "wall_time_s": round(time.monotonic() - started, 1)})
     except (EvaluationError, ValueError, OSError, rospy.ROSException, rospy.ServiceException) as exc:

@@ -39,7 +39,7 @@ from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR
-from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import Pose2D
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
@@ -258,7 +258,7 @@ class MoveBaseServerNode:
 def main() -> None:
     rospy.init_node("move_base")
     try:
-        bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", 0.0))
+        bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", EpisodeParams.goal_tolerance))
         params = ros_params.load(MoveBaseServerParams, "~",
                                  MoveBaseServerParams(goal_tolerance=server_goal_tolerance(bridge_tolerance)))
         if params.planner == "baseline":

@@ -1,13 +1,19 @@
 """One-off: which of Env-1's 100 evaluation targets the eight default train.launch runs miss (with drifting odometry
 and without), and what those targets look like: the straight line's clearance, the goal's bearing at the start,
 the planned path against the straight line.
-usage: hard_targets.py OUT_DIR   (writes targets.csv, by_bearing_and_clearance.png, hard_targets.png)"""
+usage: hard_targets.py OUT_DIR   (writes targets.csv, by_bearing_and_clearance.png, hard_targets.png,
+       run8_drift.png, run8_no_drift.png)"""
 import csv, math, sys
+from dataclasses import replace
 from pathlib import Path
 import numpy as np
 from rl_slam.baseline.planner import GlobalPlanner
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.eval.runner import ActorPolicy, load_actor, run_episodes
 from rl_slam.eval.targets import targets_for
 from rl_slam.sim.render import render_world
+from rl_slam.sim.navigation import EpisodeParams
+from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
 
@@ -22,6 +28,11 @@ planner = GlobalPlanner(world, ROSBOT.radius)
 def outcomes(run, folder):
     with open(Path("results") / run / folder / "episodes.csv") as f:
         return [row["outcome"] for row in csv.DictReader(f)]
+
+
+def is_hard(row):
+    """The goal outside the 180-degree scan at the start, and the straight line not drivable."""
+    return abs(row["bearing_deg"]) > 90 and row["line_clearance_m"] < 0
 
 
 drift = np.array([outcomes(r, "eval") for r in RUNS])
@@ -70,22 +81,15 @@ ax.set_title("Env-1's 100 targets, eight default runs with and without odometry 
 fig.tight_layout()
 fig.savefig(out / "by_bearing_and_clearance.png")
 plt.close(fig)
-hard = [pair for pair, r in zip(targets.pairs, rows) if abs(r["bearing_deg"]) > 90 and r["line_clearance_m"] < 0]
+hard = [pair for pair, r in zip(targets.pairs, rows) if is_hard(r)]
 render_world(world, out / "hard_targets.png", ROSBOT.radius, episodes=[(p.start, p.goal) for p in hard],
              title=f"Env-1: the {len(hard)} targets with the goal behind the robot and the straight line blocked")
 
 # How run 8's policy drives the hard targets that at most half of the 16 evaluations reach: its true trajectories,
 # replayed as train.launch's evaluations ran them (episode i seeded i), with drifting odometry and without; each
 # replayed outcome must match run 8's episodes.csv.
-from dataclasses import replace
-from rl_slam.env.nav_env import NavEnv
-from rl_slam.eval.runner import ActorPolicy, load_actor, run_episodes
-from rl_slam.sim.navigation import EpisodeParams
-from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
-
 policy = ActorPolicy(load_actor("results/2026-12-20_train_launch_run8/actor.pt", "config/ddpg_td3.yaml"))
-chosen = [r["index"] for r in rows if abs(r["bearing_deg"]) > 90 and r["line_clearance_m"] < 0
-          and r["reached_drift"] + r["reached_exact"] <= 8]
+chosen = [r["index"] for r in rows if is_hard(r) and r["reached_drift"] + r["reached_exact"] <= 8]
 for folder, odometry_noise, outcomes_run8, picture in (
         ("eval", OdometryNoise(), drift, "run8_drift.png"),
         ("eval_perfect_odometry", PERFECT_ODOMETRY, exact, "run8_no_drift.png")):
@@ -95,7 +99,13 @@ for folder, odometry_noise, outcomes_run8, picture in (
     for index in chosen:
         poses = []
         step = env.step
-        env.step = lambda action: (lambda result: (poses.append(env.simulator.pose), result)[1])(step(action))
+
+        def step_recording_pose(action):
+            result = step(action)
+            poses.append(env.simulator.pose)
+            return result
+
+        env.step = step_recording_pose
         record, = run_episodes(env, policy, replace(targets, pairs=(targets.pairs[index],)), 300, seed=index)
         env.step = step
         assert record.outcome == expected[index], f"{folder} {index}: replayed {record.outcome}, run 8 {expected[index]}"

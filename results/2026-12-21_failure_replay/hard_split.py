@@ -1,7 +1,7 @@
 """One-off: the delivered policies' success on the hard targets (goal behind the robot at the start, an obstacle
 on the straight line: ../2026-12-21_hard_targets/) and on the rest, over both target lists, from the per-episode
 outcomes of ema_eval_outcomes.py.
-usage: hard_split.py LABEL=OUTCOMES.json [LABEL=OUTCOMES.json ...]"""
+usage: hard_split.py LABEL=OUTCOMES.json[@MAX_STEPS] [...]   (@MAX_STEPS: only the points up to that many steps)"""
 import json, math, sys
 import numpy as np
 from rl_slam.eval.targets import draw_targets, targets_for
@@ -23,11 +23,14 @@ hard = {name: [is_hard(p) for p in targets.pairs] for name, targets in lists.ite
 print("hard targets:", {name: int(sum(flags)) for name, flags in hard.items()})
 for argument in sys.argv[1:]:
     label, path = argument.split("=", 1)
-    points = [r for r in json.load(open(path)) if isinstance(r["env_steps"], int)]
+    path, _, max_steps = path.partition("@")
+    points = [r for r in json.load(open(path))
+              if isinstance(r["env_steps"], int) and r["env_steps"] <= int(max_steps or 10**9)]
     reached = {True: [], False: []}
     for point in points:
         for name, flags in hard.items():
             for flag, outcome in zip(flags, point[f"{name}_outcomes"]):
                 reached[flag].append(outcome == "reached")
-    print(f"{label}: {len(points)} points, hard {100 * np.mean(reached[True]):.1f} % of {len(reached[True])}, "
+    lists = {name: 100 * np.mean([point[name] for point in points]) for name in hard}
+    print(f"{label}: {len(points)} points, eval {lists['eval']:.1f} %, validation {lists['validation']:.1f} %, hard {100 * np.mean(reached[True]):.1f} % of {len(reached[True])}, "
           f"rest {100 * np.mean(reached[False]):.1f} % of {len(reached[False])}")

@@ -3,6 +3,7 @@
   rear:   + 7 rays behind the robot (a 16-ray, 22.5-degree, 360-degree scanner at the laser's mount, 0.2-2 m,
           the rays with |angle| > 90 degrees): what the 180-degree view cannot see while it detours;
   memory: + the observations of 5 and 10 steps (0.5 and 1 s) before, 132 numbers (frame stacking).
+  zeros:  + 7 inputs that are always 0 (the rear view's width without its information: a control);
   paper:  the paper's 44 numbers (NavEnv as it is), to check that variant_train.py trains as session 28's runs did.
 Trained by variant_train.py (variant_train.diff: session 28's snapshots_train.py with these), scored here as
 session 30's ema_eval_outcomes.py scores (the delivered average at every 10k steps from 80k, per-target outcomes).
@@ -40,6 +41,11 @@ class RearViewEnv(NavEnv):
         return np.concatenate([super()._observation(), rear]).astype(np.float32)
 
 
+class ZeroPaddedEnv(NavEnv):
+    def _observation(self):
+        return np.concatenate([super()._observation(), np.zeros(int(REAR_BEAMS.sum()))]).astype(np.float32)
+
+
 class MemoryEnv(NavEnv):
     def reset(self, **kwargs):
         observation, info = super().reset(**kwargs)
@@ -56,12 +62,13 @@ class MemoryEnv(NavEnv):
 
 
 def variant_env(variant, *args, **kwargs):
-    return {"paper": NavEnv, "rear": RearViewEnv, "memory": MemoryEnv}[variant](*args, **kwargs)
+    return {"paper": NavEnv, "rear": RearViewEnv, "zeros": ZeroPaddedEnv, "memory": MemoryEnv}[variant](*args, **kwargs)
 
 
 def variant_agent(variant, ddpg, seed=0):
     base = observation_scale(AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed)
     scale = {"paper": base, "rear": np.concatenate([base, np.full(int(REAR_BEAMS.sum()), REAR_LIDAR.max_range)]),
+             "zeros": np.concatenate([base, np.ones(int(REAR_BEAMS.sum()))]),
              "memory": np.tile(base, 1 + len(MEMORY_LAGS))}[variant]
     return DDPGAgent(len(scale), ddpg, seed=seed, observation_scale=scale.astype(np.float32))
 

@@ -32,5 +32,6 @@ for argument in sys.argv[1:]:
             for flag, outcome in zip(flags, point[f"{name}_outcomes"]):
                 reached[flag].append(outcome == "reached")
     lists = {name: 100 * np.mean([point[name] for point in points]) for name in hard}
-    print(f"{label}: {len(points)} points, eval {lists['eval']:.1f} %, validation {lists['validation']:.1f} %, hard {100 * np.mean(reached[True]):.1f} % of {len(reached[True])}, "
+    print(f"{label}: {len(points)} points, eval {lists['eval']:.1f} %, validation {lists['validation']:.1f} %, "
+          f"hard {100 * np.mean(reached[True]):.1f} % of {len(reached[True])}, "
           f"rest {100 * np.mean(reached[False]):.1f} % of {len(reached[False])}")

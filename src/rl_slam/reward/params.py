@@ -19,7 +19,8 @@ class RewardParams:
     every start in Env-1 (e.g. 6 m away: about -36, -63, -100; see dense_scale). A sweep
     on Env-1 (8 runs of 20k-85k steps, `rosrun rl_slam tune_reward`) found no constants with which DDPG at the paper's
     hyper-parameters learned (0 of 50 evaluation goals in every run): the choice rests on this value ordering, not
-    on a measured win."""
+    on a measured win. Measured since with the TD3 agent, which learns (results/2026-12-21_reward_constants): +200
+    started learning no sooner and reached no more of the targets that need a detour, and fewer of the others."""
     collision_reward: float = -100.0
     """r_crashed: given once, on a collision (terminal). -100: with -20 (and dense_scale 0.2) the sweep's agent
     stalled no less (35 % time-outs at 20k steps, vs 12 % and 26 % in two runs with -100), and a small
@@ -42,7 +43,10 @@ class RewardParams:
     than a collision. Sweep (20k steps): 0.1 (shaped), 0.2 and 1.0 (standard) all stalled (v -> 0) without a success;
     0.2 (0.18 is the same within run-to-run noise) run to 85k steps: 3 reaches in training (68k-75k steps), 0 of 50
     in evaluation; 0.18 with the shaped reward: 2 reaches by 20k steps, 0 of 50 in evaluation. The bottleneck is the
-    agent, not these constants: the critic underestimates |Q| about 8x and the sigmoid speed head saturates at 0."""
+    agent, not these constants: the critic underestimates |Q| about 8x and the sigmoid speed head saturates at 0.
+    With the TD3 agent, which learns (results/2026-12-21_reward_constants, Env-1, 100k steps): 0.09 started learning
+    at 81k steps instead of 47k and delivered 70 % instead of 87 %; 0.27 started no sooner (61k / 46k against 47k /
+    40k, two seeds) and reached no more of the targets that need a detour."""
     view_fov: float = math.pi
     """Field of view (rad) of the laser whose occupied cells enter r_m: the agent's scanner."""
     view_min_range: float = 0.2

@@ -1,5 +1,6 @@
-"""One-off: training success over the last 100 episodes against environment steps, the paper's 44-number state
-(session 28's snapshot runs) beside the two larger states of state_variants.py. Writes onset.png.
+"""One-off: training success over the last 100 episodes against environment steps, session 28's snapshot runs
+beside variants of them (the larger states of state_variants.py; session 32's reward constants). Labels that start
+with "paper" are drawn solid, the variants dashed. Writes onset.png in the working directory.
 usage: plot_onset.py LABEL=EPISODES.csv [LABEL=EPISODES.csv ...]"""
 import csv, sys
 import matplotlib

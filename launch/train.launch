@@ -12,6 +12,8 @@
   <arg name="world" default="Env-1" doc="training world: shipped name or YAML path"/>
   <arg name="robot" default="rosbot" doc="rosbot or jackal"/>
   <arg name="reward" default="slam" doc="slam (shaped, eq. final_reward) or standard (eq. reward)"/>
+  <arg name="decay_rate" default=""
+       doc="the reward's gamma_r (1/m); empty: RewardParams' 0.25, chosen for a 5.5 m x 4 m room (scale it with the room)"/>
   <arg name="seed" default="0" doc="one seed for simulator, mapper and agent"/>
   <arg name="episodes" default="2000" doc="training episodes (the paper's 2000)"/>
   <arg name="max_env_steps" default="150000" doc="also stop after the episode that passes this many steps (0: none)"/>
@@ -52,6 +54,7 @@
 
   <node pkg="rl_slam" type="reward_server_node" name="reward_server" output="log" required="true">
     <param name="reward/shaped" value="$(eval reward == 'slam')"/>
+    <param unless="$(eval decay_rate == '')" name="reward/decay_rate" value="$(arg decay_rate)"/>
     <param name="wait_for_mapper" value="$(arg repeatable)"/>
   </node>
 

@@ -11,7 +11,7 @@ max_angular_speed: 1.0
 actor_lr: 0.0001
 critic_lr: 0.001
 critic_weight_decay: 0.0   # paper: 0.01 (with it the critic learned no action dependence in 6000 updates)
-gamma: 0.99
+gamma: 0.99                # 0.995 learned later and no better (results/2026-12-21_discount)
 tau: 0.005                 # paper: 0.001 (values propagate about 5x faster)
 policy_average_tau: 0.0002 # deliver a slower average of the actor (about its last 5000 updates), not the target actor
 init_final_layer: 0.003

@@ -26,7 +26,13 @@ from rl_slam.sim.odometry import PERFECT_ODOMETRY
 from rl_slam.sim.robot import JACKAL, ROSBOT
 from rl_slam.sim.world import load_world
 
-SHIPPED_WORLDS = ["Env-1", "Env-2", "Env-3"]
+PAPER_WORLDS = ["Env-1", "Env-2", "Env-3"]
+SHIPPED_WORLDS = PAPER_WORLDS + ["Env-1-large"]
+# (world, robot, the file it evaluates on): the paper's rooms ship a list per robot size; Env-1-large one drawn for
+# the Jackal, which the smaller ROSbot uses too.
+SHIPPED_TARGET_LISTS = ([(w, ROSBOT, f"{w}.yaml") for w in PAPER_WORLDS]
+                        + [(w, JACKAL, f"{w}.jackal.yaml") for w in PAPER_WORLDS]
+                        + [("Env-1-large", JACKAL, "Env-1-large.yaml")])
 
 
 @pytest.fixture
@@ -47,11 +53,10 @@ def test_same_seed_same_targets_other_seed_other_targets():
     assert len(a.pairs) == 20 and a.world == "Env-1"
 
 
-@pytest.mark.parametrize("robot, file_suffix", [(ROSBOT, ""), (JACKAL, ".jackal")])
-@pytest.mark.parametrize("world_name", SHIPPED_WORLDS)
-def test_shipped_targets_are_collision_free_and_connected(world_name, robot, file_suffix, tmp_path, monkeypatch):
+@pytest.mark.parametrize("world_name, robot, file_name", SHIPPED_TARGET_LISTS)
+def test_shipped_targets_are_collision_free_and_connected(world_name, robot, file_name, tmp_path, monkeypatch):
     monkeypatch.setenv("ROS_HOME", str(tmp_path))  # nothing drawn into the user's target directory
-    assert (TARGETS_DIR / f"{world_name}{file_suffix}.yaml").is_file()  # shipped, not drawn by this test
+    assert (TARGETS_DIR / file_name).is_file()  # shipped, not drawn by this test
     world = load_world(world_name)
     targets = targets_for(world, robot)
     assert len(targets.pairs) == 100 and targets.robot_radius == pytest.approx(robot.radius)

@@ -18,6 +18,19 @@ def test_env2_is_simpler_and_env3_more_cluttered_than_env1():
     assert count["Env-2"] < count["Env-1"] < count["Env-3"]
 
 
+def test_env1_large_is_env1_scaled_one_and_a_half_times():
+    env1, large = load_world("Env-1"), load_world("Env-1-large")
+    assert large.size == (8.25, 6.0)
+    assert len(large.boxes) == len(env1.boxes) and len(large.cylinders) == len(env1.cylinders)
+    for small, big in zip(env1.boxes, large.boxes):  # interior walls (stored as boxes) first, then boxes
+        assert np.allclose(big.center, 1.5 * np.asarray(small.center)) and big.yaw == small.yaw
+        thin = np.isclose(small.size, env1.wall_thickness)  # a wall keeps its thickness
+        assert np.allclose(big.size, np.where(thin, small.size, 1.5 * np.asarray(small.size)))
+    for small, big in zip(env1.cylinders, large.cylinders):
+        assert np.allclose(big.center, 1.5 * np.asarray(small.center))
+        assert big.radius == pytest.approx(1.5 * small.radius)
+
+
 def test_world_loads_from_a_user_path(tmp_path):
     path = tmp_path / "mine.yaml"
     path.write_text("size: [3, 2]\ncylinders:\n  - {center: [0, 0], radius: 0.3}\n")
@@ -48,7 +61,7 @@ def test_bad_world_files_name_the_bad_field(data, message):
 
 
 def test_unknown_world_and_bad_yaml_are_clear_errors(tmp_path):
-    with pytest.raises(WorldError, match="unknown world 'Env-9'.*Env-1, Env-2, Env-3"):
+    with pytest.raises(WorldError, match="unknown world 'Env-9'.*Env-1, Env-1-large, Env-2, Env-3"):
         load_world("Env-9")
     with pytest.raises(WorldError, match="does not exist"):
         load_world(str(tmp_path / "missing.yaml"))
@@ -59,7 +72,7 @@ def test_unknown_world_and_bad_yaml_are_clear_errors(tmp_path):
 
 
 def test_shipped_world_files_are_the_ones_in_worlds_dir():
-    assert sorted(p.stem for p in WORLDS_DIR.glob("*.yaml")) == ["Env-1", "Env-2", "Env-3"]
+    assert sorted(p.stem for p in WORLDS_DIR.glob("*.yaml")) == ["Env-1", "Env-1-large", "Env-2", "Env-3"]
 
 
 def test_signed_distance_matches_geometry(box_room):

@@ -36,7 +36,7 @@ from rl_slam.srv import LoadWorld, LoadWorldResponse, ResetEpisode, ResetEpisode
 @dataclass(frozen=True)
 class BridgeParams:
     world: str = "Env-1"
-    """Shipped world name (Env-1, Env-2, Env-3) or path of a world YAML file."""
+    """Shipped world name (Env-1, Env-1-large, Env-2, Env-3) or path of a world YAML file."""
     robot: str = "rosbot"
     """Robot model: rosbot (Husarion ROSbot 2.0) or jackal (Clearpath Jackal)."""
     seed: int = 0

@@ -1,7 +1,13 @@
 import csv
 import dataclasses
 import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
 import threading
+import time
 from concurrent.futures import Future
 
 import pytest
@@ -153,6 +159,63 @@ def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process(t
     in_process = summarise(run_episodes(env, ActorPolicy(policy_agent(PARAMS, policy)), targets, 40, seed=1))
     env.close()
     assert in_worker == in_process
+
+
+def test_the_validation_worker_ends_when_the_training_process_is_killed(tmp_path):
+    """A killed run cannot close its validator: before, its worker waited for work for ever (seen: an hour)."""
+    training = textwrap.dedent(f"""
+        import os, sys
+        from rl_slam.agent.ddpg import DDPGAgent
+        from rl_slam.agent.params import DDPGParams
+        from rl_slam.eval.validation import PolicyValidator, ValidationSpec
+        if __name__ == "__main__":
+            params = DDPGParams(hidden_units=16)
+            validate = PolicyValidator(ValidationSpec("Env-1", "rosbot", True, params, episodes=1, max_actions=5),
+                                       {str(tmp_path / "queue")!r})
+            validate(DDPGAgent(44, params, seed=0).policy_state_dict()).result(timeout=120)  # the worker runs
+            print("validated", flush=True)
+            sys.stdin.read()  # until killed
+        """)
+    script = tmp_path / "training.py"
+    script.write_text(training)
+    process = subprocess.Popen([sys.executable, str(script)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert "validated\n" in iter(process.stdout.readline, "")  # after what pybullet prints
+        workers = [pid for pid in map(int, filter(str.isdigit, os.listdir("/proc")))
+                   if _parent_pid(pid) == process.pid and b"spawn_main" in _command_line(pid)]
+        assert len(workers) == 1
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    deadline = time.monotonic() + 20.0
+    while _alive(workers[0]) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _alive(workers[0])
+
+
+def _parent_pid(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return int(stat.read().rsplit(")", 1)[1].split()[1])
+    except OSError:  # ended meanwhile
+        return None
+
+
+def _command_line(pid):
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as cmdline:
+            return cmdline.read()
+    except OSError:
+        return b""
+
+
+def _alive(pid):
+    """Running or sleeping; a zombie (ended, not yet reaped by whoever adopted it) counts as ended."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_a_validation_worker_that_cannot_start_fails_its_validations_and_closes(tmp_path):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import multiprocessing
 import os
 import shutil
+import threading
+import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,7 +60,7 @@ class PolicyValidator:
         self._directory.mkdir(parents=True, exist_ok=True)
         # spawn, not fork: the parent has threads (rospy's, torch's) that a forked child would inherit mid-lock.
         self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_start_worker, initargs=(spec,))
+                                             initializer=_start_worker, initargs=(spec, os.getpid()))
         self._submitted = 0
 
     def __call__(self, policy: Dict[str, Any]) -> Future:
@@ -90,8 +92,9 @@ _worker: Optional[Tuple[Any, Any, Any, ValidationSpec]] = None
 """In the worker process: (env, targets, agent whose actor takes each policy, spec)."""
 
 
-def _start_worker(spec: ValidationSpec) -> None:
+def _start_worker(spec: ValidationSpec, training_pid: int) -> None:
     global _worker
+    threading.Thread(target=_exit_without, args=(training_pid,), daemon=True).start()
     os.nice(VALIDATION_NICENESS)
     configure_torch()  # the training process's numerics: the same policy acts the same in both
     world, robot = load_world(spec.world), get_robot(spec.robot)
@@ -100,6 +103,14 @@ def _start_worker(spec: ValidationSpec) -> None:
     targets = draw_targets(world, robot.radius, spec.episodes, spec.seed)
     agent = policy_agent(spec.params, None)
     _worker = (env, targets, agent, spec)
+
+
+def _exit_without(training_pid: int) -> None:
+    """A killed training process cannot close its validator, and the worker would wait for work for ever (it keeps
+    its queue's pipe open itself): it ends once its parent is gone."""
+    while os.getppid() == training_pid:
+        time.sleep(1.0)
+    os._exit(0)
 
 
 def _validate(policy_path: str) -> Dict[str, Any]:

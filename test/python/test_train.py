@@ -164,7 +164,7 @@ def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process(t
 def test_the_validation_worker_ends_when_the_training_process_is_killed(tmp_path):
     """A killed run cannot close its validator: before, its worker waited for work for ever (seen: an hour)."""
     training = textwrap.dedent(f"""
-        import os, sys
+        import sys
         from rl_slam.agent.ddpg import DDPGAgent
         from rl_slam.agent.params import DDPGParams
         from rl_slam.eval.validation import PolicyValidator, ValidationSpec

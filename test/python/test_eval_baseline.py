@@ -251,6 +251,8 @@ def test_run_episodes_writes_csv_and_summary(tmp_path):
 class _ConstantAgent:
     """Stands in for a DDPGAgent: a fixed action, and a record of the explore flags it was asked with."""
 
+    params = DDPGParams()  # the speed caps NavEnv drives by default
+
     def __init__(self, action):
         self.action = np.asarray(action, dtype=np.float32)
         self.explore_flags = []

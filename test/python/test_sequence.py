@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from rl_slam.agent.params import DDPGParams
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.eval.runner import ActorPolicy, BaselinePolicy, read_sequence_csv, run_sequence, write_sequence
 from rl_slam.eval.targets import targets_for
@@ -30,6 +31,7 @@ def baseline_run(env3):
 
 class _StandStill:
     """Stands in for a DDPGAgent that never moves."""
+    params = DDPGParams()  # the speed caps NavEnv drives by default
 
     def act(self, state, explore):
         return np.zeros(2, dtype=np.float32)

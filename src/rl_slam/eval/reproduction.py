@@ -256,8 +256,10 @@ def _eval_env(settings: ReproductionSettings, world_name: str, perfect_odometry:
     from rl_slam.sim.robot import ROSBOT
     from rl_slam.sim.world import load_world
 
+    ddpg = load_params(settings.config)  # the policies' speeds, which the baseline gets too
     return NavEnv(load_world(world_name), ROSBOT, episode=EpisodeParams(max_steps=settings.max_actions),
-                  odometry_noise=PERFECT_ODOMETRY if perfect_odometry else OdometryNoise(), seed=0)
+                  odometry_noise=PERFECT_ODOMETRY if perfect_odometry else OdometryNoise(),
+                  max_linear_speed=ddpg.max_linear_speed, max_angular_speed=ddpg.max_angular_speed, seed=0)
 
 
 def _evaluate_all(root: Path, settings: ReproductionSettings, log: Callable[[str], None]) -> None:

@@ -42,8 +42,19 @@ class ActorPolicy:
     def __init__(self, agent: Any) -> None:
         self.agent = agent
 
+    @property
+    def speed_caps(self) -> Dict[str, float]:
+        """NavEnv's keyword arguments for the speeds this actor's normalised actions were trained to mean."""
+        return {"max_linear_speed": self.agent.params.max_linear_speed,
+                "max_angular_speed": self.agent.params.max_angular_speed}
+
     def reset(self, start: Pose2D, goal: Sequence[float], env: Any) -> None:
-        """The actor keeps no state between steps."""
+        """The actor keeps no state between steps; an env that scales its actions to other speeds than it was
+        trained for would drive another policy than the one evaluated."""
+        caps = list(self.speed_caps.values())
+        if not np.allclose(env.action_scale, caps):
+            raise ValueError(f"the policy was trained for {caps[0]:g} m/s and {caps[1]:g} rad/s, the env drives "
+                             f"{env.action_scale[0]:g} m/s and {env.action_scale[1]:g} rad/s")
 
     def act(self, observation: np.ndarray, env: Any) -> np.ndarray:
         return self.agent.act(observation, explore=False)
@@ -57,9 +68,9 @@ class ActorPolicy:
 
 
 def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None) -> Any:
-    """A DDPGAgent acting with an exported actor.pt (with the DDPG parameter file it was trained with) or with the
-    policy of a training checkpoint.pt (which carries its parameters); raises ValueError for any file training did
-    not write."""
+    """A DDPGAgent acting with an exported actor.pt (with the DDPG parameter file it was trained with, for the
+    network's shape; its speed caps are the file's own) or with the policy of a training checkpoint.pt (which
+    carries its parameters); raises ValueError for any file training did not write."""
     import torch  # only policies need it: the baseline runs without
 
     from rl_slam.agent.ddpg import checkpoint_policy
@@ -70,7 +81,9 @@ def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None
         if isinstance(state, dict) and "actor_target" in state and "params" in state:  # a checkpoint
             params, state = load_params(None, **state["params"]), checkpoint_policy(state)
         else:
-            params = load_params(config)
+            # The actor's `scale` buffer records the speeds its actions were trained to mean.
+            linear, angular = (round(float(x), 6) for x in state["scale"])  # float32: 0.3 -> 0.300000012
+            params = load_params(config, max_linear_speed=linear, max_angular_speed=angular)
         return policy_agent(params, state)
     except Exception as exc:  # any failure to read or fit the file means the same to the user
         reason = str(exc).strip().split(". ")[0][:120]

@@ -98,7 +98,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (OSError, ValueError, WorldError, MapperLibraryError) as exc:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1
-    env = NavEnv(world, reward=reward, map_source=map_source, seed=args.seed)
+    speed_caps = {"max_linear_speed": ddpg.max_linear_speed, "max_angular_speed": ddpg.max_angular_speed}
+    env = NavEnv(world, reward=reward, map_source=map_source, **speed_caps, seed=args.seed)
     agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(
         AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
     try:
@@ -109,7 +110,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
     targets = targets_for(world, ROSBOT)
     targets = targets.first(args.eval_episodes)
-    eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), seed=args.eval_seed)
+    eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), **speed_caps, seed=args.eval_seed)
     policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
     result = evaluate_to_dir(eval_env, policy, targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),

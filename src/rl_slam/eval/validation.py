@@ -99,6 +99,7 @@ def _start_worker(spec: ValidationSpec, training_pid: int) -> None:
     configure_torch()  # the training process's numerics: the same policy acts the same in both
     world, robot = load_world(spec.world), get_robot(spec.robot)
     env = NavEnv(world, robot, RewardParams(shaped=spec.shaped), EpisodeParams(max_steps=spec.max_actions),
+                 max_linear_speed=spec.params.max_linear_speed, max_angular_speed=spec.params.max_angular_speed,
                  seed=spec.seed)
     targets = draw_targets(world, robot.radius, spec.episodes, spec.seed)
     agent = policy_agent(spec.params, None)

@@ -157,7 +157,8 @@ def main() -> None:
                                         ("eval_last", "actor_last.pt", OdometryNoise()),
                                         ("eval_perfect_odometry", "actor.pt", PERFECT_ODOMETRY)):
         eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
-                          odometry_noise=odometry_noise, seed=p.eval_seed)
+                          odometry_noise=odometry_noise, max_linear_speed=ddpg.max_linear_speed,
+                          max_angular_speed=ddpg.max_angular_speed, seed=p.eval_seed)
         evaluations[name] = evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
                                             targets, output_dir / name, p.eval_max_steps, p.eval_seed)
         eval_env.close()

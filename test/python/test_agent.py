@@ -256,6 +256,15 @@ def test_the_delivered_policy_is_the_target_actor_from_a_checkpoint_or_an_export
         load_actor(tmp_path / "junk.pt")
 
 
+def test_an_exported_actor_keeps_the_speeds_it_was_trained_for(tmp_path):
+    fast = dataclasses.replace(SMALL, max_linear_speed=0.375, max_angular_speed=0.8)
+    save_atomically(DDPGAgent(44, fast, seed=0).policy_state_dict(), tmp_path / "actor.pt")
+    (tmp_path / "shape.yaml").write_text("hidden_units: 32\n")  # the network's shape; its caps are 0.25 and 1
+    loaded = load_actor(tmp_path / "actor.pt", tmp_path / "shape.yaml")
+    assert (loaded.params.max_linear_speed, loaded.params.max_angular_speed) == (0.375, 0.8)
+    np.testing.assert_allclose(loaded.to_velocity(np.array([1.0, -1.0])), [0.375, -0.8])
+
+
 def test_a_policy_average_moves_at_its_own_rate_and_is_what_training_delivers(tmp_path):
     params = dataclasses.replace(SMALL, policy_average_tau=0.01, policy_delay=2, twin_critics=True)
     agent = DDPGAgent(44, params, seed=0)

@@ -298,10 +298,22 @@ def test_evaluate_cli_refuses_counts_below_one_in_one_line(tmp_path, option, val
     assert not (tmp_path / "out").exists()
 
 
-def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does(tmp_path):
+def test_an_actor_refuses_an_env_that_drives_other_speeds_than_it_was_trained_for(box_between_world):
+    env = NavEnv(box_between_world, max_linear_speed=0.375)
+    targets = TargetList("box_between", ROSBOT.radius, 0, (TargetPair((-1.5, 0.0, 0.0), (1.5, 0.0)),))
+    try:
+        with pytest.raises(ValueError, match="trained for 0.25 m/s and 1 rad/s, the env drives 0.375 m/s"):
+            run_episodes(env, ActorPolicy(_ConstantAgent([1.0, 0.0])), targets, max_actions=3)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("max_linear_speed", [0.25, 0.375])
+def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does_at_the_actors_speeds(tmp_path,
+                                                                                       max_linear_speed):
     configure_torch()  # as the CLI: the same matrix products
-    params = DDPGParams(hidden_units=32)
-    (tmp_path / "ddpg.yaml").write_text("hidden_units: 32\n")
+    params = DDPGParams(hidden_units=32, max_linear_speed=max_linear_speed)
+    (tmp_path / "ddpg.yaml").write_text("hidden_units: 32\n")  # the shape: the speeds are the actor's own
     agent = policy_agent(params, None)
     torch.save(agent.policy_state_dict(), tmp_path / "actor.pt")
     script = Path(__file__).resolve().parents[2] / "scripts" / "evaluate"
@@ -311,7 +323,7 @@ def test_evaluate_cli_with_perfect_odometry_scores_as_the_core_does(tmp_path):
     assert result.returncode == 0, result.stderr
     assert json.loads((tmp_path / "cli" / "summary.json").read_text())["odometry"] == "perfect"
     world = load_world("Env-1")
-    env = NavEnv(world, odometry_noise=PERFECT_ODOMETRY)
+    env = NavEnv(world, odometry_noise=PERFECT_ODOMETRY, max_linear_speed=max_linear_speed)
     try:
         evaluate_to_dir(env, ActorPolicy(agent), targets_for(world, ROSBOT).first(3), tmp_path / "core")
     finally:

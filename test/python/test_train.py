@@ -147,16 +147,17 @@ def test_a_failed_validation_is_logged_and_leaves_actor_pt_alone(tmp_path):
     assert all(torch.equal(last[k], delivered[k]) for k in last)
 
 
-def test_the_validation_worker_drives_a_policy_as_run_episodes_does_in_process(tmp_path):
-    spec = ValidationSpec("Env-1", "rosbot", shaped=True, params=PARAMS, episodes=3, seed=1, max_actions=40)
-    policy = DDPGAgent(44, PARAMS, seed=5).policy_state_dict()
+def test_the_validation_worker_drives_a_policy_at_its_speeds_as_run_episodes_does_in_process(tmp_path):
+    fast = dataclasses.replace(PARAMS, max_linear_speed=0.375)  # not NavEnv's default caps
+    spec = ValidationSpec("Env-1", "rosbot", shaped=True, params=fast, episodes=3, seed=1, max_actions=40)
+    policy = DDPGAgent(44, fast, seed=5).policy_state_dict()
     with PolicyValidator(spec, tmp_path / "queue") as validate:
         in_worker = validate(policy).result(timeout=120)
     assert not (tmp_path / "queue").exists()  # closing removes the policies' folder
     assert isinstance(validate(policy).exception(), RuntimeError)  # a closed validator answers, not raises
-    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=40), seed=1)
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=40), max_linear_speed=0.375, seed=1)
     targets = draw_targets(load_world("Env-1"), ROSBOT.radius, count=3, seed=1)
-    in_process = summarise(run_episodes(env, ActorPolicy(policy_agent(PARAMS, policy)), targets, 40, seed=1))
+    in_process = summarise(run_episodes(env, ActorPolicy(policy_agent(fast, policy)), targets, 40, seed=1))
     env.close()
     assert in_worker == in_process
 

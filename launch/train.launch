@@ -1,6 +1,7 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=150000]
-                                    [max_train_minutes:=55]
+                                    [max_train_minutes:=55] [robot:=rosbot|jackal] [decay_rate:=0.25]
+                                    [max_linear_speed:=0.25]
                                     [seed:=0] [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
                                     [repeatable:=true]
      By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.5e5 steps or 55 minutes of training,
@@ -23,6 +24,8 @@
   <arg name="resume" default="false" doc="continue a killed run from output_dir/checkpoint.pt"/>
   <arg name="config" default="$(find rl_slam)/config/ddpg_td3.yaml"
        doc="DDPG hyper-parameters: the TD3 variant with 3-step returns; config/ddpg.yaml is the paper's agent"/>
+  <arg name="max_linear_speed" default=""
+       doc="the policy's speed cap (m/s); empty: the config's (0.25, the paper's, for a 5.5 m x 4 m room; scale it with the room)"/>
   <arg name="max_episode_steps" default="1000" doc="training episodes time out after this many steps"/>
   <arg name="eval_episodes" default="100" doc="seeded targets of the final map-less evaluation"/>
   <arg name="validate_every" default="20000" doc="steps between the map-less validations that choose actor.pt (0: none)"/>
@@ -66,6 +69,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="resume" value="$(arg resume)"/>
     <param name="config" type="str" value="$(arg config)"/>
+    <param unless="$(eval max_linear_speed == '')" name="ddpg/max_linear_speed" value="$(arg max_linear_speed)"/>
     <param name="eval_episodes" value="$(arg eval_episodes)"/>
     <param name="validate_every" value="$(arg validate_every)"/>
     <param name="validation_episodes" value="$(arg validation_episodes)"/>

@@ -26,3 +26,9 @@ def test_train_launch_sets_the_reward_decay_rate_only_when_given(tmp_path):
     params = launch_params(tmp_path, "train.launch", "world:=Env-1-large", "robot:=jackal", "decay_rate:=0.16667")
     assert params["/reward_server/reward/decay_rate"] == pytest.approx(0.16667)
     assert (params["/sim_bridge/world"], params["/sim_bridge/robot"]) == ("Env-1-large", "jackal")
+
+
+def test_train_launch_overrides_the_policys_speed_cap_only_when_given(tmp_path):
+    assert "/ddpg_agent/ddpg/max_linear_speed" not in launch_params(tmp_path, "train.launch")  # the config's 0.25
+    params = launch_params(tmp_path, "train.launch", "max_linear_speed:=0.375")
+    assert params["/ddpg_agent/ddpg/max_linear_speed"] == pytest.approx(0.375)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
 with resume:=true continues the first, and with repeatable:=true another run of the same seed repeats the first,
-rewards included; a corrupt checkpoint or a bad parameter ends the launch with a clear error."""
+rewards included, all at a speed cap given to the launch; a corrupt checkpoint or a bad parameter ends the launch
+with a clear error."""
 
 import csv
 import json
@@ -21,6 +22,7 @@ def train(output_dir, episodes, resume, repeatable=False, timeout=180):
     return roslaunch("train.launch", [f"episodes:={episodes}", f"output_dir:={output_dir}",
                                       f"resume:={'true' if resume else 'false'}", "max_episode_steps:=60",
                                       "eval_episodes:=3", "validation_episodes:=2", "seed:=2",
+                                      "max_linear_speed:=0.3",
                                       f"repeatable:={'true' if repeatable else 'false'}"], timeout)
 
 
@@ -80,6 +82,8 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(summary["stopped_by"], "episodes")  # before the default step and time budgets
         self.assertEqual(summary["reward"], "slam")
         self.assertEqual(summary["ddpg"]["n_step"], 3)  # the launch's default agent is config/ddpg_td3.yaml's
+        # ... with its speed cap from the launch; the validation and evaluations drive at it (or they would refuse).
+        self.assertEqual(summary["ddpg"]["max_linear_speed"], 0.3)
         first_rows = rows(output_dir)
         self.assertEqual(len(first_rows), 3)
         self.assertEqual(int(first_rows[-1]["env_steps"]), summary["env_steps"])

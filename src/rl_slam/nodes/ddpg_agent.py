@@ -16,7 +16,7 @@ import torch
 from std_srvs.srv import Trigger
 
 from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
-from rl_slam.agent.params import load_params
+from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import NavEnv, observation_scale
@@ -54,7 +54,7 @@ class AgentNodeParams:
     resume: bool = False
     """Continue from output_dir/checkpoint.pt (a killed run) instead of starting over."""
     config: str = ""
-    """DDPG hyper-parameter file (config/ddpg.yaml); empty: the paper's defaults."""
+    """DDPG hyper-parameter file (config/ddpg.yaml); empty: the paper's defaults. ~ddpg/<name> overrides one."""
     checkpoint_every: int = 100
     """Episodes between checkpoints (and one at the end)."""
     eval_episodes: int = 100
@@ -94,8 +94,8 @@ def _git_sha() -> str:
 def main() -> None:
     rospy.init_node("ddpg_agent")
     try:
-        p = ros_params.load(AgentNodeParams, "~")
-        ddpg = load_params(p.config or None)
+        p = ros_params.load(AgentNodeParams, "~", nested=("ddpg",))
+        ddpg = ros_params.load(DDPGParams, "~ddpg", defaults=load_params(p.config or None))
     except (ros_params.ParamError, ValueError, OSError) as exc:
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)

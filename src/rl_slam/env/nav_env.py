@@ -44,6 +44,11 @@ def goal_polar(pose, goal) -> Tuple[float, float]:
     return math.hypot(dx, dy), math.atan2(math.sin(bearing), math.cos(bearing))
 
 
+def speed_caps(params: Any) -> Dict[str, float]:
+    """NavEnv's speed keyword arguments for a policy of these DDPGParams: the speeds its normalised actions mean."""
+    return {"max_linear_speed": params.max_linear_speed, "max_angular_speed": params.max_angular_speed}
+
+
 class NavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 

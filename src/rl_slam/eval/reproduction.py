@@ -250,16 +250,16 @@ def _policies(root: Path, settings: ReproductionSettings) -> List[Tuple[str, Cal
 
 
 def _eval_env(settings: ReproductionSettings, world_name: str, perfect_odometry: bool = False):
-    from rl_slam.env.nav_env import NavEnv
+    from rl_slam.env.nav_env import NavEnv, speed_caps
     from rl_slam.sim.navigation import EpisodeParams
     from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
     from rl_slam.sim.robot import ROSBOT
     from rl_slam.sim.world import load_world
 
-    ddpg = load_params(settings.config)  # the policies' speeds, which the baseline gets too
+    # The policies' speeds, which the baseline gets too.
     return NavEnv(load_world(world_name), ROSBOT, episode=EpisodeParams(max_steps=settings.max_actions),
                   odometry_noise=PERFECT_ODOMETRY if perfect_odometry else OdometryNoise(),
-                  max_linear_speed=ddpg.max_linear_speed, max_angular_speed=ddpg.max_angular_speed, seed=0)
+                  **speed_caps(load_params(settings.config)), seed=0)
 
 
 def _evaluate_all(root: Path, settings: ReproductionSettings, log: Callable[[str], None]) -> None:

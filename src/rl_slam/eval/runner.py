@@ -42,16 +42,10 @@ class ActorPolicy:
     def __init__(self, agent: Any) -> None:
         self.agent = agent
 
-    @property
-    def speed_caps(self) -> Dict[str, float]:
-        """NavEnv's keyword arguments for the speeds this actor's normalised actions were trained to mean."""
-        return {"max_linear_speed": self.agent.params.max_linear_speed,
-                "max_angular_speed": self.agent.params.max_angular_speed}
-
     def reset(self, start: Pose2D, goal: Sequence[float], env: Any) -> None:
         """The actor keeps no state between steps; an env that scales its actions to other speeds than it was
         trained for would drive another policy than the one evaluated."""
-        caps = list(self.speed_caps.values())
+        caps = [self.agent.params.max_linear_speed, self.agent.params.max_angular_speed]
         if not np.allclose(env.action_scale, caps):
             raise ValueError(f"the policy was trained for {caps[0]:g} m/s and {caps[1]:g} rad/s, the env drives "
                              f"{env.action_scale[0]:g} m/s and {env.action_scale[1]:g} rad/s")

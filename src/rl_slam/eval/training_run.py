@@ -24,7 +24,7 @@ from typing import Optional, Sequence
 from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.train import train
-from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.env.nav_env import NavEnv, observation_scale, speed_caps
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -98,8 +98,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (OSError, ValueError, WorldError, MapperLibraryError) as exc:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1
-    speed_caps = {"max_linear_speed": ddpg.max_linear_speed, "max_angular_speed": ddpg.max_angular_speed}
-    env = NavEnv(world, reward=reward, map_source=map_source, **speed_caps, seed=args.seed)
+    env = NavEnv(world, reward=reward, map_source=map_source, **speed_caps(ddpg), seed=args.seed)
     agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(
         AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
     try:
@@ -110,7 +109,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
     targets = targets_for(world, ROSBOT)
     targets = targets.first(args.eval_episodes)
-    eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), **speed_caps, seed=args.eval_seed)
+    eval_env = NavEnv(world, reward=reward, episode=EpisodeParams(max_steps=300), **speed_caps(ddpg),
+                      seed=args.eval_seed)
     policy = ActorPolicy(policy_agent(ddpg, agent.policy_state_dict()))
     result = evaluate_to_dir(eval_env, policy, targets, args.out / "eval", 300, args.eval_seed)
     summary = {"reward": dataclasses.asdict(reward), "ddpg": dataclasses.asdict(ddpg),

@@ -15,7 +15,7 @@ from typing import Any, Dict, Optional, Tuple
 import torch
 
 from rl_slam.agent.ddpg import configure_torch
-from rl_slam.env.nav_env import NavEnv
+from rl_slam.env.nav_env import NavEnv, speed_caps
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import get_robot
@@ -99,8 +99,7 @@ def _start_worker(spec: ValidationSpec, training_pid: int) -> None:
     configure_torch()  # the training process's numerics: the same policy acts the same in both
     world, robot = load_world(spec.world), get_robot(spec.robot)
     env = NavEnv(world, robot, RewardParams(shaped=spec.shaped), EpisodeParams(max_steps=spec.max_actions),
-                 max_linear_speed=spec.params.max_linear_speed, max_angular_speed=spec.params.max_angular_speed,
-                 seed=spec.seed)
+                 **speed_caps(spec.params), seed=spec.seed)
     targets = draw_targets(world, robot.radius, spec.episodes, spec.seed)
     agent = policy_agent(spec.params, None)
     _worker = (env, targets, agent, spec)

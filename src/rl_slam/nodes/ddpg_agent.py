@@ -19,7 +19,7 @@ from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
-from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.env.nav_env import NavEnv, observation_scale, speed_caps
 from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
 from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
@@ -157,8 +157,7 @@ def main() -> None:
                                         ("eval_last", "actor_last.pt", OdometryNoise()),
                                         ("eval_perfect_odometry", "actor.pt", PERFECT_ODOMETRY)):
         eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
-                          odometry_noise=odometry_noise, max_linear_speed=ddpg.max_linear_speed,
-                          max_angular_speed=ddpg.max_angular_speed, seed=p.eval_seed)
+                          odometry_noise=odometry_noise, **speed_caps(ddpg), seed=p.eval_seed)
         evaluations[name] = evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
                                             targets, output_dir / name, p.eval_max_steps, p.eval_seed)
         eval_env.close()

@@ -135,7 +135,7 @@ def main() -> None:
                                                   p.validation_seed, p.eval_max_steps),
                                    output_dir / "validation_queue")
     try:
-        env = RosNavEnv(ddpg.max_linear_speed, ddpg.max_angular_speed)
+        env = RosNavEnv(**speed_caps(ddpg))
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
                          max_env_steps=p.max_env_steps or None, validate=validate,

@@ -8,10 +8,12 @@ import contextlib
 import csv
 import dataclasses
 import json
+import math
 import shutil
 import subprocess
 import tempfile
 import threading
+import time
 import unittest
 from pathlib import Path
 from types import SimpleNamespace
@@ -20,6 +22,8 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
 
 from bridge_client import LatestMessages, action_client, move_base_goal, start_episode  # test/ros/bridge_client.py
 from own_master import roslaunch  # test/ros/own_master.py
@@ -29,6 +33,7 @@ from rl_slam.env.nav_env import NavEnv
 from rl_slam.eval.runner import BaselinePolicy, evaluate_to_dir
 from rl_slam.eval.targets import targets_for
 from rl_slam.msg import EpisodeStatus
+from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
@@ -146,6 +151,46 @@ class MoveBaseActionTest(unittest.TestCase):
         self.assertIn("got 300, 0.2 and 0.0", refusal("_step_timeout:=0.0"))
         self.assertIn("~planner must be baseline or policy, got 'dwa'", refusal("_planner:=dwa"))
         self.assertIn("~planner policy needs ~policy", refusal("_planner:=policy"))
+
+    def test_the_first_command_waits_for_a_late_cmd_vel_subscriber(self):
+        """A goal may come as soon as the bridge's reset service is up, before its cmd_vel subscriber has connected
+        (CI saw it: the first command was lost and, in lockstep, the episode stood still). This test plays such a
+        bridge for a server of its own: one observation, the goal, and only then a cmd_vel subscriber."""
+        namespace = "late_bridge"
+        server = subprocess.Popen(["rosrun", "rl_slam", "move_base_server_node", f"__ns:={namespace}"],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.addCleanup(server.wait, TIMEOUT)
+        self.addCleanup(server.kill)
+        pair = targets_for(load_world("Env-1"), ROSBOT).pairs[0]  # the server's world without a bridge's parameter
+        stamp = rospy.Time(1000)
+        pose = Odometry()
+        pose.header.stamp, pose.header.frame_id = stamp, "map"
+        pose.pose.pose.position.x, pose.pose.pose.position.y = pair.start[:2]
+        pose.pose.pose.orientation.z, pose.pose.pose.orientation.w = math.sin(pair.start[2] / 2), math.cos(
+            pair.start[2] / 2)
+        scan = LaserScan(ranges=[AGENT_LIDAR.max_range] * AGENT_LIDAR.num_beams)
+        scan.header.stamp = stamp
+        status = EpisodeStatus(outcome=EpisodeStatus.RUNNING, goal_distance=1.0)
+        status.header.stamp = stamp
+        status.goal.x, status.goal.y = pair.goal
+        observation = [(rospy.Publisher(f"{namespace}/{topic}", type(msg), queue_size=1), msg) for topic, msg in
+                       (("agent_scan", scan), ("odom", pose), ("sim_bridge/episode_status", status),
+                        ("sim_bridge/ground_truth", pose))]
+        # A publisher counts a subscriber once its connection is made: then the server gets the observation.
+        self.assertTrue(wait_for(lambda: all(pub.get_num_connections() > 0 for pub, _ in observation)))
+        for publisher, msg in observation:
+            publisher.publish(msg)
+        client = action_client(f"{namespace}/move_base", TIMEOUT)
+        client.send_goal(self.goal(pair, "map", stamp))
+        self.assertTrue(wait_for(lambda: client.get_state() == GoalStatus.ACTIVE))
+        time.sleep(1.0)  # the late bridge: the server has planned and would have sent its first command by now
+
+        commands = LatestMessages()
+        commands.subscribe(f"{namespace}/cmd_vel", Twist, "cmd_vel")
+        self.assertTrue(wait_for(lambda: commands.get("cmd_vel") is not None), "the first command was lost")
+        self.assertEqual(client.get_state(), GoalStatus.ACTIVE, client.get_goal_status_text())
+        first = commands["cmd_vel"]
+        self.assertNotEqual((first.linear.x, first.angular.z), (0.0, 0.0))  # a command to drive, not a stop
 
     def test_load_world_moves_the_baseline_to_the_new_room(self):
         load = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)

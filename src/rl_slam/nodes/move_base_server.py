@@ -11,8 +11,9 @@ without a tf lookup: `map` is the room's frame and odometry restarts at the true
 its stamp says which observations are recent enough: none older than it is used. Whether the goal is reached is
 judged on the true pose where the bridge publishes it (as the bridge judges its episodes), for both planners.
 
-Control: one action per simulator step, at the bridge's 10 Hz. The server publishes cmd_vel, then waits (wall
-clock) for that step's agent_scan, odom, episode status and ground truth before the next action. In lockstep mode
+Control: one action per simulator step, at the bridge's 10 Hz. The server publishes cmd_vel (once the bridge's
+subscriber is connected), then waits (wall clock) for that step's agent_scan, odom, episode status and ground truth
+before the next action. In lockstep mode
 that is what advances the simulation; in realtime mode the bridge's own steps set the pace.
 """
 
@@ -63,7 +64,8 @@ class MoveBaseServerParams:
     """A goal succeeds when the robot's centre is this close (m); default: the bridge's ~episode/goal_tolerance, or
     0.2 where the bridge's episodes do not end at their goal (goal_execution.server_goal_tolerance)."""
     step_timeout: float = 10.0
-    """Wall-clock seconds to wait for a step's observation before the goal is aborted."""
+    """Wall-clock seconds to wait for a step's observation (or, at a goal's start, for the bridge's cmd_vel
+    subscriber) before the goal is aborted."""
 
     def __post_init__(self) -> None:
         if self.max_actions < 1 or self.goal_tolerance <= 0.0 or self.step_timeout <= 0.0:
@@ -185,6 +187,10 @@ class MoveBaseServerNode:
         except (TimeoutError, ValueError) as exc:
             self._server.set_aborted(MoveBaseResult(), str(exc))
             return
+        if not self._wait_for_command_subscriber():
+            self._server.set_aborted(MoveBaseResult(), f"no subscriber of {self._cmd.resolved_name} (the bridge) "
+                                                       f"within {self.params.step_timeout:.0f} s")
+            return
         rospy.loginfo("move_base_server: goal (%.2f, %.2f) in %s from (%.2f, %.2f)", goal[0], goal[1],
                       target.header.frame_id, observation.pose[0], observation.pose[1])
         actions = 0
@@ -224,6 +230,18 @@ class MoveBaseServerNode:
             self._server.set_succeeded(MoveBaseResult(), text)
         else:
             self._server.set_aborted(MoveBaseResult(), text)
+
+    def _wait_for_command_subscriber(self) -> bool:
+        """Whether the bridge's cmd_vel subscriber is connected, waiting up to ~step_timeout (wall clock): a goal
+        can come as soon as the bridge's reset service is up, before its cmd_vel subscriber has connected, and in
+        lockstep a first command lost that way leaves the episode standing (a publisher counts a subscriber only
+        once its connection is made, so a connected one gets every command)."""
+        deadline = time.monotonic() + self.params.step_timeout
+        while self._cmd.get_num_connections() == 0:
+            if rospy.is_shutdown() or time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+        return True
 
     # --- observations ---------------------------------------------------------------------------------------
 

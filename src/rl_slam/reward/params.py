@@ -24,7 +24,9 @@ class RewardParams:
     collision_reward: float = -100.0
     """r_crashed: given once, on a collision (terminal). -100: with -20 (and dense_scale 0.2) the sweep's agent
     stalled no less (35 % time-outs at 20k steps, vs 12 % and 26 % in two runs with -100), and a small
-    penalty makes crashing on purpose the best return from far starts once values have propagated."""
+    penalty makes crashing on purpose the best return from far starts once values have propagated. Measured since
+    with the TD3 agent (results/2026-12-21_collision_reward, Env-1, 100k steps, two seeds): -150 started learning
+    later (92k / 55k steps against 47k / 40k) and collided no less."""
     timeout_reward: float = 0.0
     """Given when an episode runs out of steps. The paper gives r_crashed; a time-out is a truncation here
     (bootstrapped) and the state holds no clock, so any value but 0 would make the reward non-Markovian (and at one

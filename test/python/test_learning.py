@@ -7,7 +7,7 @@ import numpy as np
 from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import load_params
 from rl_slam.agent.train import train
-from rl_slam.env.nav_env import NavEnv, observation_scale
+from rl_slam.env.nav_env import NavEnv, observation_scale, speed_caps
 from rl_slam.eval.runner import policy_agent
 from rl_slam.package_paths import shipped_dir
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -42,8 +42,7 @@ def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
     configure_torch()
     # The shipped variant with smaller networks and an earlier start, so that 30k steps take about two minutes.
     params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500)
-    agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(
-        AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
+    agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))
     train(NavEnv(ROOM, episode=EPISODE, seed=0), agent, 10**9, tmp_path, 0, log=lambda line: None,
           max_env_steps=30_000)
     rng = np.random.default_rng(0)

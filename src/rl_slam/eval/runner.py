@@ -89,11 +89,10 @@ def policy_agent(params: Any, policy_state: Optional[Dict[str, Any]]) -> Any:
     """A DDPGAgent whose actor holds `policy_state` (DDPGAgent.policy_state_dict() of a trained agent; None: the
     initial weights, for a caller that loads policies into it)."""
     from rl_slam.agent.ddpg import DDPGAgent
-    from rl_slam.env.nav_env import observation_scale
+    from rl_slam.env.nav_env import observation_scale, speed_caps
     from rl_slam.sim.lidar import AGENT_LIDAR
 
-    agent = DDPGAgent(44, params, observation_scale=observation_scale(
-        AGENT_LIDAR, params.max_linear_speed, params.max_angular_speed))
+    agent = DDPGAgent(44, params, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))
     if policy_state is not None:
         agent.actor.load_state_dict(policy_state)
     return agent

@@ -99,8 +99,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1
     env = NavEnv(world, reward=reward, map_source=map_source, **speed_caps(ddpg), seed=args.seed)
-    agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(
-        AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
+    agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(ddpg)))
     try:
         counters = train(env, agent, 10**9, args.out, args.seed, resume=args.resume, checkpoint_every=25,
                          log_every=25, max_env_steps=args.steps)

@@ -118,7 +118,7 @@ def main() -> None:
             rospy.logwarn("ddpg_agent: no mapper/reset service: the map is not reset")
 
     agent = DDPGAgent(44, ddpg, seed=p.seed,
-                      observation_scale=observation_scale(AGENT_LIDAR, ddpg.max_linear_speed, ddpg.max_angular_speed))
+                      observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(ddpg)))
     # Validation and evaluation are map-less, on the ROS-free simulator core: the policy sees only laser, goal and
     # last action. The evaluation uses the world's fixed target list (the one `rosrun rl_slam evaluate` and the
     # baseline use); the validation, which chooses actor.pt, pairs of its own.

@@ -166,8 +166,8 @@ class MoveBaseActionTest(unittest.TestCase):
         pose = Odometry()
         pose.header.stamp, pose.header.frame_id = stamp, "map"
         pose.pose.pose.position.x, pose.pose.pose.position.y = pair.start[:2]
-        pose.pose.pose.orientation.z, pose.pose.pose.orientation.w = math.sin(pair.start[2] / 2), math.cos(
-            pair.start[2] / 2)
+        half_yaw = pair.start[2] / 2
+        pose.pose.pose.orientation.z, pose.pose.pose.orientation.w = math.sin(half_yaw), math.cos(half_yaw)
         scan = LaserScan(ranges=[AGENT_LIDAR.max_range] * AGENT_LIDAR.num_beams)
         scan.header.stamp = stamp
         status = EpisodeStatus(outcome=EpisodeStatus.RUNNING, goal_distance=1.0)

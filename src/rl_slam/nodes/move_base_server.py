@@ -13,8 +13,8 @@ judged on the true pose where the bridge publishes it (as the bridge judges its 
 
 Control: one action per simulator step, at the bridge's 10 Hz. The server publishes cmd_vel (once the bridge's
 subscriber is connected), then waits (wall clock) for that step's agent_scan, odom, episode status and ground truth
-before the next action. In lockstep mode
-that is what advances the simulation; in realtime mode the bridge's own steps set the pace.
+before the next action. In lockstep mode that is what advances the simulation; in realtime mode the bridge's own
+steps set the pace.
 """
 
 from __future__ import annotations

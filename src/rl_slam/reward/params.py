@@ -36,7 +36,10 @@ class RewardParams:
     (a negative gamma_r would reward being far from the goal). 0.25/m normalises the room: gamma_r * d <= 1.7 over
     the 6.8 m diagonal of a 5.5 m x 4 m room, so the far-to-near penalty ratio stays moderate and the slope
     dr/dd = gamma_r * exp(gamma_r * d) is within 2x of a linear penalty's everywhere; the paper-literal 0.5/m
-    (unscaled) makes every step cost up to 29 and DDPG learns to crash (issue 4)."""
+    (unscaled) makes every step cost up to 29 and DDPG learns to crash (issue 4). Measured since with the TD3
+    agent (results/2026-12-21_flat_distance_term, Env-1, 100k steps, two seeds): 0.125/m with dense_scale 0.36 (the
+    same slope at the goal, a flatter one far from it) started learning later (61k / 57k steps against 47k / 40k)
+    and reached fewer of the targets that need a detour."""
     dense_scale: float = 0.18
     """Multiplies the whole dense term (distance and map terms alike, so their ratio stays the paper's). 0.18 is
     the largest scale (strongest pull towards the goal) for which the worst dense step anywhere in the room (6.8 m

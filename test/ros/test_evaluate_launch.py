@@ -18,10 +18,12 @@ import unittest
 from pathlib import Path
 from types import SimpleNamespace
 
+import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseResult
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
@@ -37,7 +39,7 @@ from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import load_world
-from rl_slam.srv import LoadWorld, ResetEpisode
+from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeResponse
 
 EPISODES = 3
 LONG_PAIR = 1
@@ -191,6 +193,44 @@ class MoveBaseActionTest(unittest.TestCase):
         self.assertEqual(client.get_state(), GoalStatus.ACTIVE, client.get_goal_status_text())
         first = commands["cmd_vel"]
         self.assertNotEqual((first.linear.x, first.angular.z), (0.0, 0.0))  # a command to drive, not a stop
+
+    def test_a_lost_first_status_is_asked_for_again(self):
+        """evaluate_node beside a bridge played by this test, whose first reset's status is lost (as a subscriber's
+        first messages can be): the evaluator resets again, to the same pair and seed, and scores the episode."""
+        namespace = "lossy_bridge"
+        statuses = rospy.Publisher(f"{namespace}/sim_bridge/episode_status", EpisodeStatus, queue_size=10)
+        resets = []
+
+        def status(step, outcome):
+            msg = EpisodeStatus(episode=len(resets), step=step, outcome=outcome)
+            msg.header.stamp = rospy.Time(10 * len(resets) + step)
+            return msg
+
+        def reset(request):
+            resets.append(request)
+            if len(resets) > 1:  # the first one's status is lost
+                assert wait_for(lambda: statuses.get_num_connections() > 0)
+                statuses.publish(status(0, EpisodeStatus.RUNNING))
+            return ResetEpisodeResponse(success=True, episode=len(resets))
+
+        def one_step_to_the_goal(goal):
+            statuses.publish(status(1, EpisodeStatus.REACHED))
+            planner.set_succeeded(MoveBaseResult())
+
+        service = rospy.Service(f"{namespace}/sim_bridge/reset_episode", ResetEpisode, reset)
+        self.addCleanup(service.shutdown)
+        planner = actionlib.SimpleActionServer(f"{namespace}/move_base", MoveBaseAction, one_step_to_the_goal,
+                                               auto_start=False)
+        planner.start()
+        output_dir = self.temporary_dir("lossy_bridge_")
+        run = subprocess.run(["rosrun", "rl_slam", "evaluate_node", f"__ns:={namespace}", "_episodes:=1",
+                              f"_output_dir:={output_dir}"], capture_output=True, text=True, timeout=TIMEOUT)
+        self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+        self.assertIn("no episode status after the reset: resetting again", run.stdout + run.stderr)
+        self.assertEqual(len(resets), 2)
+        self.assertEqual(resets[0], resets[1])  # the same pair and seed: the same episode
+        summary = json.loads((output_dir / "summary.json").read_text())
+        self.assertEqual((summary["episodes"], summary["success_ratio"]), (1, 1.0))
 
     def test_load_world_moves_the_baseline_to_the_new_room(self):
         load = rospy.ServiceProxy("sim_bridge/load_world", LoadWorld)

@@ -3,8 +3,9 @@ fixed target list, through sim_bridge_node, and writes OUTPUT_DIR/episodes.csv a
 `rosrun rl_slam evaluate` does (same records, same summarise()).
 
 For each pair: sim_bridge/reset_episode with the pair's start and goal (and seed + i, as the ROS-free evaluator
-reseeds episode i), the goal to `move_base` stamped with the episode's first step, then a wait (wall clock) for the
-action's end or the bridge's end of the episode, whichever comes first. The bridge judges on the true pose: its
+reseeds episode i; repeated if the episode's first status does not come), the goal to `move_base` stamped with the
+episode's first step, then a wait (wall clock) for the action's end or the bridge's end of the episode, whichever
+comes first. The bridge judges on the true pose: its
 episode status gives the outcome (reached, collided, timed out) and the number of actions (steps); a goal that ends
 while the bridge's episode still runs (the planner gave up, or the wall-clock limit cancelled it) counts as timed
 out. With judge planner the planner decides instead, as a robot without ground truth must: a goal is reached when
@@ -63,7 +64,8 @@ class EvaluatorParams:
     episode_timeout: float = 120.0
     """Wall-clock seconds per episode; past them the goal is cancelled and the episode counts as timed out."""
     server_timeout: float = 60.0
-    """Wall-clock seconds to wait for the bridge's reset service and the move_base action server."""
+    """Wall-clock seconds to wait for the bridge's reset service and the move_base action server, and for an
+    episode's first status (resetting again every 2 s until it comes)."""
     judge: str = "bridge"
     """bridge: the bridge's episode outcome (reached within its episode/goal_tolerance of the true pose, the paper's
     d_min, whatever the planner reports); planner: the planner's own result, checked against the true pose."""
@@ -172,12 +174,7 @@ class EvaluatorNode:
         request = ResetEpisodeRequest(reseed=True, seed=self.params.seed + index, set_start=True,
                                       start=Pose2D(*pair.start), set_goal=True,
                                       goal=Point(pair.goal[0], pair.goal[1], 0.0))
-        response = self._reset(request)
-        if not response.success:
-            raise EvaluationError(f"episode {index}: sim_bridge/reset_episode refused the pair: {response.message}")
-        episode = response.episode
-        if not self._wait(lambda: episode in self._first, GRACE_S):
-            raise EvaluationError(f"episode {index}: no episode status from the bridge after the reset")
+        episode = self._start_episode(index, request)
         first_stamp = self._first[episode].header.stamp
 
         goal = MoveBaseGoal()
@@ -202,6 +199,23 @@ class EvaluatorNode:
             self._client.cancel_goal()
             self._wait(action_done.is_set, GRACE_S)
         return self._record(index, episode, first_stamp)
+
+    def _start_episode(self, index: int, request: ResetEpisodeRequest) -> int:
+        """The bridge's episode for the request, once its first status is here. A status lost to a connection still
+        being made (a rospy subscriber's first messages can be) is asked for again by the same reseeded reset, which
+        starts the same episode; after ~server_timeout of that the evaluation stops."""
+        deadline = time.monotonic() + self.params.server_timeout
+        while True:
+            response = self._reset(request)
+            if not response.success:
+                raise EvaluationError(f"episode {index}: sim_bridge/reset_episode refused the pair: "
+                                      f"{response.message}")
+            if self._wait(lambda: response.episode in self._first, GRACE_S):
+                return response.episode
+            if time.monotonic() > deadline:
+                raise EvaluationError(f"episode {index}: no episode status from the bridge after its resets for "
+                                      f"{self.params.server_timeout:.0f} s")
+            rospy.logwarn("evaluator: episode %d: no episode status after the reset: resetting again", index)
 
     def _notify(self, event: threading.Event, at_result: List[EpisodeStatus], episode: int) -> None:
         with self._lock:

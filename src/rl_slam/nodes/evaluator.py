@@ -5,14 +5,14 @@ fixed target list, through sim_bridge_node, and writes OUTPUT_DIR/episodes.csv a
 For each pair: sim_bridge/reset_episode with the pair's start and goal (and seed + i, as the ROS-free evaluator
 reseeds episode i; repeated if the episode's first status does not come), the goal to `move_base` stamped with the
 episode's first step, then a wait (wall clock) for the action's end or the bridge's end of the episode, whichever
-comes first. The bridge judges on the true pose: its
-episode status gives the outcome (reached, collided, timed out) and the number of actions (steps); a goal that ends
-while the bridge's episode still runs (the planner gave up, or the wall-clock limit cancelled it) counts as timed
-out. With judge planner the planner decides instead, as a robot without ground truth must: a goal is reached when
-the action succeeds with the true position within goal_tolerance of the goal (the bridge's episodes then must not
-end at their goal); a collision or the bridge's time-out still ends it. In realtime mode (for the real move_base)
-steps are control periods from the reset on, those before the planner's first command included. Path length and
-minimum clearance come from sim_bridge/ground_truth (NaN where the bridge published none).
+comes first. The bridge judges on the true pose: its episode status gives the outcome (reached, collided, timed out)
+and the number of actions (steps); a goal that ends while the bridge's episode still runs (the planner gave up, or
+the wall-clock limit cancelled it) counts as timed out. With judge planner the planner decides instead, as a robot
+without ground truth must: a goal is reached when the action succeeds with the true position within goal_tolerance
+of the goal (the bridge's episodes then must not end at their goal); a collision or the bridge's time-out still ends
+it. In realtime mode (for the real move_base) steps are control periods from the reset on, those before the
+planner's first command included. Path length and minimum clearance come from sim_bridge/ground_truth (NaN where the
+bridge published none).
 """
 
 from __future__ import annotations

@@ -2,6 +2,8 @@
 """sim_bridge_node on a real master: topics with their types and frames, tf, lockstep /clock, services."""
 
 import math
+import subprocess
+import sys
 import threading
 import time
 import unittest
@@ -15,10 +17,32 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import MarkerArray
 
-from wall_clock import TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
+from wall_clock import TIMEOUT, WARM_UP_TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus
 from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest
+
+
+# A node of its own, so that its subscriptions are connections of their own; prints each topic's first stamp.
+LATE_SUBSCRIBER = """
+import sys, threading, rospy
+from nav_msgs.msg import Odometry
+from rl_slam.msg import EpisodeStatus
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+TOPICS = {"/clock": Clock, "scan": LaserScan, "agent_scan": LaserScan, "odom": Odometry,
+          "sim_bridge/ground_truth": Odometry, "sim_bridge/episode_status": EpisodeStatus}
+rospy.init_node("late_subscriber", anonymous=True)
+stamps, arrived = {}, threading.Event()
+def store(msg, topic):
+    stamps.setdefault(topic, msg.clock if topic == "/clock" else msg.header.stamp)
+    if len(stamps) == len(TOPICS):
+        arrived.set()
+subscribers = [rospy.Subscriber(topic, kind, store, topic) for topic, kind in TOPICS.items()]
+if not arrived.wait(%.0f):
+    sys.exit("late subscriber: nothing on " + ", ".join(sorted(set(TOPICS) - set(stamps))))
+print(" ".join(str(stamps[topic].to_nsec()) for topic in TOPICS))
+""" % WARM_UP_TIMEOUT
 
 
 class SimBridgeTest(unittest.TestCase):
@@ -117,6 +141,16 @@ class SimBridgeTest(unittest.TestCase):
         before = self.status()
         time.sleep(0.3)
         self.assertIs(self.status(), before)
+
+    def test_lockstep_hands_a_late_subscriber_the_last_step(self):
+        # Another process subscribes after the step, while nothing is commanded: in lockstep no further step comes,
+        # so it has the step only if the bridge hands it on connecting.
+        stamp = self.step().header.stamp
+        late = subprocess.run([sys.executable, "-c", LATE_SUBSCRIBER], capture_output=True, text=True,
+                              timeout=WARM_UP_TIMEOUT + 30)
+        self.assertEqual(late.returncode, 0, late.stderr)
+        self.assertEqual(late.stdout.split(), [str(stamp.to_nsec())] * 6)  # /clock, both scans, odom, truth, status
+        self.assertEqual(self.status().header.stamp, stamp)  # nothing stepped meanwhile
 
     def test_reset_with_seed_repeats_the_episode(self):
         first = self.start_episode(reseed=True, seed=11)

@@ -89,11 +89,14 @@ class SimBridgeNode:
         self._steps_published = 0
 
         p = self.params
-        self._clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self._scan_pubs = {name: rospy.Publisher(name, LaserScan, queue_size=10) for name in self.lidars}
-        self._odom_pub = rospy.Publisher("odom", Odometry, queue_size=10)
-        self._truth_pub = rospy.Publisher("~ground_truth", Odometry, queue_size=10)
-        self._status_pub = rospy.Publisher("~episode_status", EpisodeStatus, queue_size=10)
+        # In lockstep nothing more is published until the next command, which a consumer sends only once it has
+        # the step: a subscriber that connects after a step was published gets that step on connecting.
+        latch = p.mode == "lockstep"
+        self._clock_pub = rospy.Publisher("/clock", Clock, queue_size=10, latch=latch)
+        self._scan_pubs = {name: rospy.Publisher(name, LaserScan, queue_size=10, latch=latch) for name in self.lidars}
+        self._odom_pub = rospy.Publisher("odom", Odometry, queue_size=10, latch=latch)
+        self._truth_pub = rospy.Publisher("~ground_truth", Odometry, queue_size=10, latch=latch)
+        self._status_pub = rospy.Publisher("~episode_status", EpisodeStatus, queue_size=10, latch=latch)
         self._goal_pub = rospy.Publisher("~goal", PoseStamped, queue_size=1, latch=True)
         self._initial_pose_pub = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=10)
         self._initial_pose_proxy = None  # a persistent rospy.ServiceProxy once the service has been found

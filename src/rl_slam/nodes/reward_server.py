@@ -63,7 +63,7 @@ class RewardServerNode:
         self._correction: Optional[MapCorrection] = None
         self._tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self._tf)
-        # Latched as the bridge's step topics: in lockstep the last step's reward is all there is until the next.
+        # Latched like the bridge's step topics: in lockstep the last step's reward is all there is until the next.
         self._pub = rospy.Publisher("~reward", RewardTerms, queue_size=10, tcp_nodelay=True, latch=True)
         rospy.Subscriber("mapper/map_posterior", MapPosterior, self._on_posterior, queue_size=5)
         self._correction_sub = rospy.Subscriber("mapper/map_correction", MapCorrection, self._on_correction,

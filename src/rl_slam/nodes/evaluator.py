@@ -202,8 +202,9 @@ class EvaluatorNode:
 
     def _start_episode(self, index: int, request: ResetEpisodeRequest) -> int:
         """The bridge's episode for the request, once its first status is here. A status lost to a connection still
-        being made (a rospy subscriber's first messages can be) is asked for again by the same reseeded reset, which
-        starts the same episode; after ~server_timeout of that the evaluation stops."""
+        being made (a rospy subscriber's first messages can be, from a bridge that does not latch its status as
+        sim_bridge_node does in lockstep) is asked for again by the same reseeded reset, which starts the same
+        episode; after ~server_timeout of that the evaluation stops."""
         deadline = time.monotonic() + self.params.server_timeout
         while True:
             response = self._reset(request)

@@ -22,6 +22,7 @@ twin_critics: false        # TD3 (Fujimoto et al. 2018): clipped double Q,
 target_noise: 0.0          #   target policy smoothing (std, clipped to +-target_noise_clip),
 target_noise_clip: 0.5
 policy_delay: 1            #   and actor/target updates every policy_delay critic updates
+critic_layer_norm: false   # LayerNorm after each hidden layer of the critics, before its ReLU
 n_step: 1                  # the paper: one-step TD targets
 replay_size: 100000
 batch_size: 64

@@ -24,6 +24,7 @@ twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5
 policy_delay: 2
+critic_layer_norm: false   # true: ahead in two ROS-free seeds (results/2026-12-21_critic_layer_norm)
 n_step: 3                  # paper: 1 (rewards of the next 3 steps before bootstrapping)
 replay_size: 100000
 batch_size: 64

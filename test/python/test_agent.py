@@ -87,6 +87,26 @@ def test_networks_have_the_papers_shape_and_ranges():
     assert critic(torch.randn(5, 44), out[:5]).shape == (5,)
 
 
+def test_layer_normalised_critics_keep_the_papers_linear_layers_and_their_initialisation():
+    params = dataclasses.replace(SMALL, critic_layer_norm=True)
+    torch.manual_seed(0)
+    normalised = Critic(44, params)
+    torch.manual_seed(0)
+    plain = Critic(44, SMALL)
+    norms = [m for m in normalised.modules() if isinstance(m, torch.nn.LayerNorm)]
+    assert len(norms) == SMALL.hidden_layers and not any(isinstance(m, torch.nn.LayerNorm) for m in plain.modules())
+    linears = [[m.weight for m in critic.modules() if isinstance(m, torch.nn.Linear)] for critic in (normalised, plain)]
+    assert all(torch.equal(a, b) for a, b in zip(*linears))
+    # Each hidden layer's pre-activations are normalised over its units, whatever the scale of the input.
+    state, action = torch.randn(8, 44) * 100, torch.rand(8, 2)
+    hidden = normalised.first_norm(normalised.first(state / normalised.input_scale))
+    assert torch.allclose(hidden.mean(-1), torch.zeros(8), atol=1e-5)
+    assert torch.allclose(hidden.std(-1, unbiased=False), torch.ones(8), atol=1e-3)
+    assert normalised(state, action).shape == (8,)
+    agent = DDPGAgent(44, dataclasses.replace(params, twin_critics=True), seed=0)
+    assert sum(isinstance(m, torch.nn.LayerNorm) for m in agent.twin_critic_target.modules()) == SMALL.hidden_layers
+
+
 def test_initialisation_bounds():
     actor = Actor(44, DDPGParams())
     hidden = [m for m in actor.modules() if isinstance(m, torch.nn.Linear)][:-1]
@@ -349,6 +369,9 @@ def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
     DDPGAgent(44, dataclasses.replace(SMALL, twin_critics=True), seed=0).save(tmp_path / "td3.pt")
     with pytest.raises(CheckpointError, match="twin_critics = True does not fit"):
         agent.load(tmp_path / "td3.pt")
+    DDPGAgent(44, dataclasses.replace(SMALL, critic_layer_norm=True), seed=0).save(tmp_path / "norm.pt")
+    with pytest.raises(CheckpointError, match="critic_layer_norm = True does not fit"):
+        agent.load(tmp_path / "norm.pt")
 
 
 def test_checkpoint_loading_never_runs_code(tmp_path):

@@ -23,7 +23,7 @@ CHECKPOINT_FORMAT = 2  # 2: networks carry their input scale
 _ACTION_LOW = torch.tensor([0.0, -1.0])
 _ACTION_HIGH = torch.tensor([1.0, 1.0])
 _TWIN_PARTS = ("twin_critic", "twin_critic_target", "twin_critic_optimizer")
-_STRUCTURE = ("hidden_units", "hidden_layers", "twin_critics")
+_STRUCTURE = ("hidden_units", "hidden_layers", "twin_critics", "critic_layer_norm")
 """Parameters that shape the networks a checkpoint holds."""
 AVERAGE_ACTOR = "actor_average"
 """Checkpoint key of the moving average that policy_average_tau > 0 delivers."""

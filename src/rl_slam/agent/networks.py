@@ -66,7 +66,8 @@ class Actor(nn.Module):
 
 
 class Critic(nn.Module):
-    """(state, normalised action) -> Q. The action joins at the second hidden layer."""
+    """(state, normalised action) -> Q. The action joins at the second hidden layer; with
+    params.critic_layer_norm each hidden Linear is followed by a LayerNorm before its ReLU."""
 
     def __init__(self, state_dim: int, params: DDPGParams, observation_scale: Optional[Sequence[float]] = None,
                  action_dim: int = 2) -> None:
@@ -74,17 +75,21 @@ class Critic(nn.Module):
         self.register_buffer("input_scale", _input_scale(state_dim, observation_scale))
         self.first = nn.Linear(state_dim, params.hidden_units)
         _init_hidden(self.first)
+        self.first_norm = nn.LayerNorm(params.hidden_units) if params.critic_layer_norm else nn.Identity()
         rest = []
         width = params.hidden_units + action_dim
         for _ in range(params.hidden_layers - 1):
             layer = nn.Linear(width, params.hidden_units)
             _init_hidden(layer)
-            rest += [layer, nn.ReLU()]
+            rest.append(layer)
+            if params.critic_layer_norm:  # appended only then, so that the paper's critic keeps its weights' names
+                rest.append(nn.LayerNorm(params.hidden_units))
+            rest.append(nn.ReLU())
             width = params.hidden_units
         self.rest = nn.Sequential(*rest)
         self.head = nn.Linear(width, 1)
         _init_output(self.head, params.init_final_layer)
 
     def forward(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        hidden = torch.relu(self.first(state / self.input_scale))
+        hidden = torch.relu(self.first_norm(self.first(state / self.input_scale)))
         return self.head(self.rest(torch.cat([hidden, action], dim=-1))).squeeze(-1)

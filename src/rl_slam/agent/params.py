@@ -53,6 +53,9 @@ class DDPGParams:
     """That noise is clipped to +-this."""
     policy_delay: int = 1
     """The actor and the targets are updated every policy_delay-th critic update (the paper: 1; TD3: 2)."""
+    critic_layer_norm: bool = False
+    """Each hidden layer of the critics normalised (LayerNorm, Ba et al. 2016) before its ReLU (False: the paper's
+    critic). The Linear layers and their initialisation stay the paper's."""
     n_step: int = 1
     """Returns summed over this many steps before bootstrapping (1: the paper's one-step TD target)."""
     replay_size: int = 100_000

@@ -1,8 +1,8 @@
 # The paper's agent with the changes that made it learn at all here (README "Training": measured on Env-1):
 # no critic weight decay, tau 0.005, a saturation penalty on the actor's heads, and TD3's clipped double Q,
-# target policy smoothing and delayed actor updates (Fujimoto et al. 2018); 3-step returns; a penalty on changes
-# of the turn rate; and, delivered as the policy, a slow moving average of the actor. Everything else as
-# config/ddpg.yaml.
+# target policy smoothing and delayed actor updates (Fujimoto et al. 2018); 3-step returns; layer-normalised
+# critics; a penalty on changes of the turn rate; and, delivered as the policy, a slow moving average of the actor.
+# Everything else as config/ddpg.yaml.
 #   roslaunch rl_slam train.launch config:=$(rospack find rl_slam)/config/ddpg_td3.yaml
 hidden_units: 512
 hidden_layers: 3
@@ -24,7 +24,7 @@ twin_critics: true
 target_noise: 0.2
 target_noise_clip: 0.5
 policy_delay: 2
-critic_layer_norm: false   # true: ahead in two ROS-free seeds (results/2026-12-21_critic_layer_norm)
+critic_layer_norm: true    # paper: none (README "Training", "Layer-normalised critics")
 n_step: 3                  # paper: 1 (rewards of the next 3 steps before bootstrapping)
 replay_size: 100000
 batch_size: 64

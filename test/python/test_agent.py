@@ -374,6 +374,17 @@ def test_corrupt_or_foreign_checkpoints_give_a_clear_error(tmp_path):
         agent.load(tmp_path / "norm.pt")
 
 
+def test_checkpoints_from_before_critic_layer_norm_load_as_the_papers_critics(tmp_path):
+    agent = DDPGAgent(44, SMALL, seed=0)
+    agent.save(tmp_path / "old.pt")
+    state = torch.load(tmp_path / "old.pt", weights_only=True)
+    del state["params"]["critic_layer_norm"]  # what checkpoints written before that field hold
+    torch.save(state, tmp_path / "old.pt")
+    DDPGAgent(44, SMALL, seed=1).load(tmp_path / "old.pt")
+    with pytest.raises(CheckpointError, match="critic_layer_norm = False does not fit"):
+        DDPGAgent(44, dataclasses.replace(SMALL, critic_layer_norm=True), seed=0).load(tmp_path / "old.pt")
+
+
 def test_checkpoint_loading_never_runs_code(tmp_path):
     class Payload:
         def __reduce__(self):

@@ -257,8 +257,10 @@ class DDPGAgent:
             raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim agent does not fit this "
                                   f"{self.state_dim}-dim one")
         for name in _STRUCTURE:  # a twin critic left out of a load would silently start from scratch
-            if state["params"].get(name) != getattr(self.params, name):
-                raise CheckpointError(f"{path}: checkpoint of an agent with {name} = {state['params'].get(name)} "
+            # A field newer than the checkpoint had its default then (critic_layer_norm: the paper's critics).
+            written = state["params"].get(name, getattr(DDPGParams(), name))
+            if written != getattr(self.params, name):
+                raise CheckpointError(f"{path}: checkpoint of an agent with {name} = {written} "
                                       f"does not fit this one ({name} = {getattr(self.params, name)})")
         if self.actor_average is not None and AVERAGE_ACTOR not in state:
             raise CheckpointError(f"{path}: checkpoint without a policy average does not fit an agent with "

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from rl_slam.sim.robot import JACKAL, ROSBOT
+from rl_slam.sim.simulator import Simulator
 from rl_slam.sim.world import parse_world
 
 
@@ -98,3 +99,11 @@ def test_simulated_time_only_moves_forward(box_room, make_sim):
     sim.teleport((-1.5, 0.0, 1.0))
     stamps.append(sim.time_ns)
     assert np.diff(stamps).tolist() == [100_000_000] * 5
+
+
+def test_simulators_connect_and_close_without_printing(box_room, capfd):
+    """pybullet prints "argv[0]=" at a connection given an options string, into every node's and command's output."""
+    capfd.readouterr()
+    for _ in range(2):
+        Simulator(box_room, ROSBOT).close()
+    assert capfd.readouterr().out == ""

@@ -26,7 +26,7 @@ find_package(catkin REQUIRED COMPONENTS
 catkin_python_setup()
 
 add_message_files(FILES EpisodeStatus.msg MapCorrection.msg MapPosterior.msg RewardTerms.msg)
-add_service_files(FILES LoadWorld.srv ResetEpisode.srv SetInitialPose.srv)
+add_service_files(FILES GetMapperState.srv LoadWorld.srv ResetEpisode.srv SetInitialPose.srv SetMapperState.srv)
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Mapper.cfg cfg/Reward.cfg)
 

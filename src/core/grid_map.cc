@@ -4,6 +4,11 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+#include <type_traits>
+#include <unordered_map>
+
+#include "rl_slam/core/byte_stream.h"
 
 namespace rl_slam::core {
 namespace {
@@ -283,6 +288,90 @@ void GridMap::AppendTileAddresses(std::vector<const void*>* addresses) const {
       if (tile) addresses->push_back(tile.get());
     }
   }
+}
+
+namespace {
+
+// Index of `item` in the table, adding it on first sight; -1 for none.
+template <typename T>
+int32_t TableIndex(const std::shared_ptr<T>& item, std::unordered_map<const T*, int32_t>* indices,
+                   std::vector<const T*>* table) {
+  if (!item) return -1;
+  const auto [it, added] = indices->emplace(item.get(), static_cast<int32_t>(table->size()));
+  if (added) table->push_back(item.get());
+  return it->second;
+}
+
+template <typename T>
+std::shared_ptr<T> TableEntry(int32_t index, const std::vector<std::shared_ptr<T>>& table) {
+  if (index == -1) return nullptr;
+  if (index < 0 || static_cast<size_t>(index) >= table.size()) throw std::runtime_error("bad map index");
+  return table[index];
+}
+
+}  // namespace
+
+void GridMap::SaveMaps(const std::vector<const GridMap*>& maps, ByteWriter* out) {
+  static_assert(std::is_trivially_copyable<Tile>::value && sizeof(GridCell) == 12,
+                "tiles are written as their bytes");
+  std::unordered_map<const Block*, int32_t> block_indices;
+  std::unordered_map<const Tile*, int32_t> tile_indices;
+  std::vector<const Block*> blocks;
+  std::vector<const Tile*> tiles;
+  std::vector<std::vector<int32_t>> map_blocks;
+  for (const GridMap* map : maps) {
+    map_blocks.emplace_back();
+    for (const auto& block : map->blocks_) map_blocks.back().push_back(TableIndex(block, &block_indices, &blocks));
+  }
+  std::vector<int32_t> block_tiles;
+  for (const Block* block : blocks) {
+    for (const auto& tile : block->tiles) block_tiles.push_back(TableIndex(tile, &tile_indices, &tiles));
+  }
+  out->Put<uint64_t>(tiles.size());
+  for (const Tile* tile : tiles) out->PutBytes(tile->cells.data(), sizeof(Tile));
+  out->Put<uint64_t>(blocks.size());
+  out->PutBytes(block_tiles.data(), block_tiles.size() * sizeof(int32_t));
+  out->Put<uint64_t>(maps.size());
+  for (size_t i = 0; i < maps.size(); ++i) {
+    const GridMap& map = *maps[i];
+    out->Put<uint32_t>(map.integration_count_);
+    out->Put<int32_t>(map.block_min_x_);
+    out->Put<int32_t>(map.block_min_y_);
+    out->Put<int32_t>(map.block_cols_);
+    out->Put<int32_t>(map.block_rows_);
+    out->PutBytes(map_blocks[i].data(), map_blocks[i].size() * sizeof(int32_t));
+  }
+}
+
+std::vector<GridMap> GridMap::LoadMaps(const GridOptions& options, ByteReader* in) {
+  std::vector<std::shared_ptr<Tile>> tiles(in->GetCount(sizeof(Tile)));
+  for (auto& tile : tiles) {
+    tile = std::make_shared<Tile>();
+    in->GetBytes(tile->cells.data(), sizeof(Tile));
+  }
+  std::vector<std::shared_ptr<Block>> blocks(in->GetCount(sizeof(int32_t) * kBlockTiles * kBlockTiles));
+  for (auto& block : blocks) {
+    block = std::make_shared<Block>();
+    for (auto& tile : block->tiles) tile = TableEntry(in->Get<int32_t>(), tiles);
+  }
+  std::vector<GridMap> maps;
+  const size_t num_maps = in->GetCount(5 * sizeof(int32_t));
+  for (size_t i = 0; i < num_maps; ++i) {
+    GridMap map(options);
+    map.integration_count_ = in->Get<uint32_t>();
+    map.block_min_x_ = in->Get<int32_t>();
+    map.block_min_y_ = in->Get<int32_t>();
+    map.block_cols_ = in->Get<int32_t>();
+    map.block_rows_ = in->Get<int32_t>();
+    if (map.block_cols_ < 0 || map.block_rows_ < 0 || (map.block_cols_ == 0) != (map.block_rows_ == 0) ||
+        static_cast<uint64_t>(map.block_cols_) * map.block_rows_ > in->Remaining() / sizeof(int32_t)) {
+      throw std::runtime_error("bad map layout");
+    }
+    map.blocks_.resize(static_cast<size_t>(map.block_cols_) * map.block_rows_);
+    for (auto& block : map.blocks_) block = TableEntry(in->Get<int32_t>(), blocks);
+    maps.push_back(std::move(map));
+  }
+  return maps;
 }
 
 }  // namespace rl_slam::core

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
+
+#include "rl_slam/core/byte_stream.h"
 
 namespace rl_slam::core {
 namespace {
@@ -59,6 +62,26 @@ bool PosteriorChangeFilter::Passes(const DenseGrid& grid, double confidence, dou
 void PosteriorChangeFilter::Reset() {
   has_reference_ = false;
   reference_occupied_.clear();
+}
+
+void PosteriorChangeFilter::Save(ByteWriter* out) const {
+  out->Put<uint8_t>(has_reference_);
+  out->Put(reference_confidence_);
+  out->Put<uint64_t>(reference_occupied_.size());
+  out->PutBytes(reference_occupied_.data(), reference_occupied_.size() * sizeof(int64_t));
+}
+
+void PosteriorChangeFilter::Load(ByteReader* in) {
+  const bool has_reference = in->Get<uint8_t>() != 0;
+  const double reference_confidence = in->Get<double>();
+  std::vector<int64_t> reference_occupied(in->GetCount(sizeof(int64_t)));
+  in->GetBytes(reference_occupied.data(), reference_occupied.size() * sizeof(int64_t));
+  if (!std::is_sorted(reference_occupied.begin(), reference_occupied.end())) {
+    throw std::runtime_error("damaged posterior reference");
+  }
+  has_reference_ = has_reference;
+  reference_confidence_ = reference_confidence;
+  reference_occupied_ = std::move(reference_occupied);
 }
 
 }  // namespace rl_slam::core

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "rl_slam/core/byte_stream.h"
 #include "rl_slam/core/map_posterior.h"
 #include "rl_slam/core/mapper_options.h"
 #include "rl_slam/core/rbpf_mapper.h"
@@ -18,6 +19,7 @@ struct rl_slam_mapper {
   core::RbpfMapper mapper;
   core::PosteriorChangeFilter posterior_filter;
   std::vector<core::CellCentre> occupied;  // of the last passed posterior
+  std::string saved_state;                 // of the last rl_slam_mapper_save_state
 };
 
 namespace {
@@ -83,6 +85,42 @@ void rl_slam_mapper_reset(rl_slam_mapper* mapper) {
   mapper->mapper.Reset();
   mapper->posterior_filter.Reset();
   mapper->occupied.clear();
+}
+
+size_t rl_slam_mapper_save_state(rl_slam_mapper* mapper) {
+  try {
+    core::ByteWriter out;
+    out.PutString(mapper->mapper.SaveState());
+    mapper->posterior_filter.Save(&out);
+    mapper->saved_state = out.Release();
+    return mapper->saved_state.size();
+  } catch (const std::exception&) {
+    mapper->saved_state.clear();
+    return 0;
+  }
+}
+
+void rl_slam_mapper_copy_state(const rl_slam_mapper* mapper, char* bytes, size_t capacity) {
+  std::memcpy(bytes, mapper->saved_state.data(), std::min(capacity, mapper->saved_state.size()));
+}
+
+int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t size, char* error,
+                              size_t error_size) {
+  try {
+    const std::string state(bytes, size);
+    core::ByteReader in(state);
+    const std::string core_state = in.GetString();
+    core::PosteriorChangeFilter posterior_filter;
+    posterior_filter.Load(&in);
+    if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
+    mapper->mapper.LoadState(core_state);
+    mapper->posterior_filter = std::move(posterior_filter);
+  } catch (const std::exception& e) {
+    WriteError(e.what(), error, error_size);
+    return -1;
+  }
+  mapper->occupied.clear();
+  return 0;
 }
 
 void rl_slam_mapper_best_pose(const rl_slam_mapper* mapper, double* pose) {

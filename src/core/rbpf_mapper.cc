@@ -2,13 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <unordered_map>
 
 #include <Eigen/Dense>
 
 #include "parallel_executor.h"
+#include "rl_slam/core/byte_stream.h"
 #include "rl_slam/core/particle_weights.h"
 
 namespace rl_slam::core {
@@ -62,6 +66,15 @@ const MapperOptions& Validated(const MapperOptions& options) {
   return options;
 }
 
+// Options that shape the particles and their maps: a filter's state only fits a filter that has the same.
+bool SameFilterShape(const MapperOptions& a, const MapperOptions& b) {
+  return a.num_particles == b.num_particles && a.min_range_meters == b.min_range_meters &&
+         a.max_range_meters == b.max_range_meters && a.max_usable_range_meters == b.max_usable_range_meters &&
+         a.grid.resolution_meters == b.grid.resolution_meters && a.grid.hit_probability == b.grid.hit_probability &&
+         a.grid.miss_probability == b.grid.miss_probability && a.grid.min_log_odds == b.grid.min_log_odds &&
+         a.grid.max_log_odds == b.grid.max_log_odds && a.grid.occupied_probability == b.grid.occupied_probability;
+}
+
 int ResolveThreadCount(int requested) {
   if (requested > 0) return requested;
   return std::max(1u, std::thread::hardware_concurrency());
@@ -80,16 +93,8 @@ RbpfMapper::~RbpfMapper() = default;
 
 void RbpfMapper::UpdateTunableOptions(const MapperOptions& options) {
   options.Validate();
-  const MapperOptions& o = options_;
-  const GridOptions& g = options.grid;
-  const bool restart_only_changed =
-      options.num_particles != o.num_particles || options.seed != o.seed || options.num_threads != o.num_threads ||
-      options.min_range_meters != o.min_range_meters || options.max_range_meters != o.max_range_meters ||
-      options.max_usable_range_meters != o.max_usable_range_meters ||
-      g.resolution_meters != o.grid.resolution_meters || g.hit_probability != o.grid.hit_probability ||
-      g.miss_probability != o.grid.miss_probability || g.min_log_odds != o.grid.min_log_odds ||
-      g.max_log_odds != o.grid.max_log_odds || g.occupied_probability != o.grid.occupied_probability;
-  if (restart_only_changed) {
+  if (!SameFilterShape(options, options_) || options.seed != options_.seed ||
+      options.num_threads != options_.num_threads) {
     throw std::invalid_argument(
         "particles, seed, threads, grid and range options need a new mapper; only update thresholds, resampling, "
         "motion noise and scan matcher options change while mapping");
@@ -105,6 +110,7 @@ void RbpfMapper::Reset() {
   online_trajectory_.clear();
   has_first_scan_ = false;
   pending_relocalization_.reset();
+  clock_may_restart_ = false;
   beam_count_ = 0;
   best_particle_ = 0;
   linear_distance_since_update_ = 0.0;
@@ -217,6 +223,14 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
   if (has_first_scan_ && scan.ranges_meters.size() != beam_count_) {
     return AddScanStatus::kRejectedBeamCountChanged;
   }
+  if (clock_may_restart_) {
+    clock_may_restart_ = false;
+    if (scan.timestamp_seconds < newest_time_ - options_.backward_time_reset_seconds) {
+      last_update_time_ = scan.timestamp_seconds - (newest_time_ - last_update_time_);
+      newest_time_ = scan.timestamp_seconds;
+      last_odom_pose_ = odom_pose;
+    }
+  }
   bool was_reset = false;
   if (has_first_scan_ &&
       scan.timestamp_seconds < newest_time_ - options_.backward_time_reset_seconds) {
@@ -299,6 +313,198 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
   last_update_time_ = scan.timestamp_seconds;
   ++num_scans_integrated_;
   return was_reset ? AddScanStatus::kIntegratedAfterReset : AddScanStatus::kIntegrated;
+}
+
+namespace {
+
+constexpr char kStateMagic[8] = {'R', 'L', 'S', 'R', 'B', 'P', 'F', '\0'};
+constexpr uint32_t kStateVersion = 1;
+
+uint64_t Fnv1a(const char* data, size_t size) {
+  uint64_t hash = 1469598103934665603ull;
+  for (size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+void PutTrajectory(const std::vector<TrajectoryPose>& trajectory, ByteWriter* out) {
+  out->Put<uint64_t>(trajectory.size());
+  out->PutBytes(trajectory.data(), trajectory.size() * sizeof(TrajectoryPose));
+}
+
+std::vector<TrajectoryPose> GetTrajectory(ByteReader* in) {
+  std::vector<TrajectoryPose> trajectory(in->GetCount(sizeof(TrajectoryPose)));
+  in->GetBytes(trajectory.data(), trajectory.size() * sizeof(TrajectoryPose));
+  return trajectory;
+}
+
+}  // namespace
+
+std::string RbpfMapper::SaveState() const {
+  ByteWriter out;
+  out.PutBytes(kStateMagic, sizeof(kStateMagic));
+  out.Put(kStateVersion);
+  const GridOptions& grid = options_.grid;
+  out.Put<int32_t>(options_.num_particles);
+  for (double value : {options_.min_range_meters, options_.max_range_meters, options_.max_usable_range_meters,
+                       grid.resolution_meters, grid.hit_probability, grid.miss_probability, grid.min_log_odds,
+                       grid.max_log_odds, grid.occupied_probability}) {
+    out.Put(value);
+  }
+  std::ostringstream rng_text;
+  rng_text << rng_;
+  out.PutString(rng_text.str());
+  out.Put<uint8_t>(has_first_scan_);
+  out.Put<uint64_t>(beam_count_);
+  out.Put(last_odom_pose_);
+  out.Put<uint8_t>(pending_relocalization_.has_value());
+  out.Put(pending_relocalization_.value_or(Pose2d{}));
+  for (double value : {linear_distance_since_update_, angular_distance_since_update_, last_update_time_,
+                       newest_time_, last_neff_, last_weight_entropy_}) {
+    out.Put(value);
+  }
+  for (int64_t value : {num_scans_received_, num_scans_integrated_, num_resamplings_, num_resets_}) out.Put(value);
+  out.Put<int32_t>(best_particle_);
+
+  std::vector<const GridMap*> maps;
+  for (const Particle& particle : particles_) maps.push_back(&particle.map);
+  GridMap::SaveMaps(maps, &out);
+
+  // Trajectory nodes once each, every parent before its children.
+  std::unordered_map<const TrajectoryNode*, int32_t> node_indices;
+  std::vector<const TrajectoryNode*> nodes;
+  for (const Particle& particle : particles_) {
+    std::vector<const TrajectoryNode*> unseen;
+    for (const TrajectoryNode* node = particle.trajectory.get(); node != nullptr && !node_indices.count(node);
+         node = node->parent.get()) {
+      unseen.push_back(node);
+    }
+    for (auto it = unseen.rbegin(); it != unseen.rend(); ++it) {
+      node_indices.emplace(*it, static_cast<int32_t>(nodes.size()));
+      nodes.push_back(*it);
+    }
+  }
+  auto index_of = [&](const TrajectoryNode* node) { return node == nullptr ? -1 : node_indices.at(node); };
+  out.Put<uint64_t>(nodes.size());
+  for (const TrajectoryNode* node : nodes) {
+    out.Put(node->pose);
+    out.Put<int32_t>(index_of(node->parent.get()));
+  }
+  out.Put<uint64_t>(particles_.size());
+  for (const Particle& particle : particles_) {
+    out.Put(particle.pose);
+    out.Put(particle.log_weight);
+    out.Put(particle.total_log_weight);
+    out.Put<int32_t>(index_of(particle.trajectory.get()));
+  }
+  PutTrajectory(online_trajectory_, &out);
+  PutTrajectory(previous_segment_trajectory_, &out);
+
+  std::string bytes = out.Release();
+  const uint64_t checksum = Fnv1a(bytes.data(), bytes.size());
+  bytes.append(reinterpret_cast<const char*>(&checksum), sizeof(checksum));
+  return bytes;
+}
+
+void RbpfMapper::LoadState(const std::string& state) {
+  uint64_t checksum = 0;
+  if (state.size() < sizeof(kStateMagic) + sizeof(checksum) ||
+      std::memcmp(state.data(), kStateMagic, sizeof(kStateMagic)) != 0) {
+    throw std::runtime_error("not a saved mapper state");
+  }
+  std::memcpy(&checksum, state.data() + state.size() - sizeof(checksum), sizeof(checksum));
+  const std::string payload = state.substr(0, state.size() - sizeof(checksum));
+  if (Fnv1a(payload.data(), payload.size()) != checksum) throw std::runtime_error("damaged mapper state");
+  ByteReader in(payload);
+  char magic[sizeof(kStateMagic)];
+  in.GetBytes(magic, sizeof(magic));  // checked above
+  const uint32_t version = in.Get<uint32_t>();
+  if (version != kStateVersion) {
+    throw std::runtime_error("mapper state of format " + std::to_string(version) + ", this mapper reads " +
+                             std::to_string(kStateVersion));
+  }
+  MapperOptions saved = options_;
+  saved.num_particles = in.Get<int32_t>();
+  for (double* value : {&saved.min_range_meters, &saved.max_range_meters, &saved.max_usable_range_meters,
+                        &saved.grid.resolution_meters, &saved.grid.hit_probability, &saved.grid.miss_probability,
+                        &saved.grid.min_log_odds, &saved.grid.max_log_odds, &saved.grid.occupied_probability}) {
+    *value = in.Get<double>();
+  }
+  if (!SameFilterShape(saved, options_)) {
+    std::ostringstream message;
+    message << "the mapper state is of a filter with other particle, grid or range options (particles "
+            << saved.num_particles << ", delta " << saved.grid.resolution_meters << ", maxRange "
+            << saved.max_range_meters << ", maxUrange " << saved.max_usable_range_meters << "; this one: "
+            << options_.num_particles << ", " << options_.grid.resolution_meters << ", "
+            << options_.max_range_meters << ", " << options_.max_usable_range_meters << ")";
+    throw std::invalid_argument(message.str());
+  }
+  std::mt19937_64 rng;
+  std::istringstream rng_text(in.GetString());
+  if (!(rng_text >> rng)) throw std::runtime_error("damaged mapper state (random state)");
+  const bool has_first_scan = in.Get<uint8_t>() != 0;
+  const uint64_t beam_count = in.Get<uint64_t>();
+  const Pose2d last_odom_pose = in.Get<Pose2d>();
+  const bool relocalization_pending = in.Get<uint8_t>() != 0;
+  const Pose2d relocalization = in.Get<Pose2d>();
+  double distances_and_times[6];
+  for (double& value : distances_and_times) value = in.Get<double>();
+  int64_t counts[4];
+  for (int64_t& value : counts) value = in.Get<int64_t>();
+  const int32_t best_particle = in.Get<int32_t>();
+
+  std::vector<GridMap> maps = GridMap::LoadMaps(options_.grid, &in);
+  std::vector<std::shared_ptr<TrajectoryNode>> nodes(in.GetCount(sizeof(TrajectoryPose) + sizeof(int32_t)));
+  auto node_at = [&](int32_t index, size_t limit) -> std::shared_ptr<TrajectoryNode> {
+    if (index == -1) return nullptr;
+    if (index < 0 || static_cast<size_t>(index) >= limit) throw std::runtime_error("damaged mapper state");
+    return nodes[index];
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const TrajectoryPose pose = in.Get<TrajectoryPose>();
+    nodes[i] = std::make_shared<TrajectoryNode>(pose, node_at(in.Get<int32_t>(), i));  // parents come first
+  }
+  const size_t num_particles = in.GetCount(sizeof(Pose2d) + 2 * sizeof(double) + sizeof(int32_t));
+  const size_t expected = has_first_scan ? static_cast<size_t>(options_.num_particles) : 0;
+  if (num_particles != expected || maps.size() != num_particles ||
+      (num_particles > 0 && (best_particle < 0 || static_cast<size_t>(best_particle) >= num_particles))) {
+    throw std::runtime_error("damaged mapper state (particles)");
+  }
+  std::vector<Particle> particles;
+  for (size_t i = 0; i < num_particles; ++i) {
+    const Pose2d pose = in.Get<Pose2d>();
+    const double log_weight = in.Get<double>();
+    const double total_log_weight = in.Get<double>();
+    particles.push_back({pose, std::move(maps[i]), log_weight, total_log_weight,
+                         node_at(in.Get<int32_t>(), nodes.size())});
+  }
+  std::vector<TrajectoryPose> online_trajectory = GetTrajectory(&in);
+  std::vector<TrajectoryPose> previous_segment_trajectory = GetTrajectory(&in);
+  if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
+
+  rng_ = rng;
+  has_first_scan_ = has_first_scan;
+  beam_count_ = beam_count;
+  last_odom_pose_ = last_odom_pose;
+  pending_relocalization_.reset();
+  if (relocalization_pending) pending_relocalization_ = relocalization;
+  linear_distance_since_update_ = distances_and_times[0];
+  angular_distance_since_update_ = distances_and_times[1];
+  last_update_time_ = distances_and_times[2];
+  newest_time_ = distances_and_times[3];
+  last_neff_ = distances_and_times[4];
+  last_weight_entropy_ = distances_and_times[5];
+  num_scans_received_ = counts[0];
+  num_scans_integrated_ = counts[1];
+  num_resamplings_ = counts[2];
+  num_resets_ = counts[3];
+  best_particle_ = best_particle;
+  particles_ = std::move(particles);
+  online_trajectory_ = std::move(online_trajectory);
+  previous_segment_trajectory_ = std::move(previous_segment_trajectory);
+  clock_may_restart_ = true;
 }
 
 const GridMap& RbpfMapper::BestMap() const {

@@ -39,6 +39,8 @@ MapperRos::MapperRos(ros::NodeHandle nh, ros::NodeHandle private_nh)
   reset_service_ = private_nh_.advertiseService(kResetService, &MapperRos::OnReset, this);
   set_initial_pose_service_ =
       private_nh_.advertiseService(kSetInitialPoseService, &MapperRos::OnSetInitialPose, this);
+  get_state_service_ = private_nh_.advertiseService(kGetStateService, &MapperRos::OnGetState, this);
+  set_state_service_ = private_nh_.advertiseService(kSetStateService, &MapperRos::OnSetState, this);
 
   reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<MapperConfig>>(private_nh_);
   reconfigure_server_->setCallback(
@@ -118,6 +120,7 @@ void MapperRos::WaitForOdometry(const sensor_msgs::LaserScan& scan) {
 
 void MapperRos::OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   last_scan_stamp_ = msg->header.stamp;
+  last_scan_frame_ = msg->header.frame_id;
   if (++scans_received_ % options_.throttle_scans != 0) {
     PublishMapToOdom(msg->header.stamp, false);
     return;
@@ -239,6 +242,51 @@ bool MapperRos::OnReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response
   response.success = true;
   response.message = "map and particles dropped; the next scan starts a new map";
   ROS_INFO("mapper_node: reset");
+  return true;
+}
+
+bool MapperRos::OnGetState(GetMapperState::Request&, GetMapperState::Response& response) {
+  try {
+    const std::string state = mapper_->SaveState();
+    response.state.assign(state.begin(), state.end());
+    response.success = true;
+  } catch (const std::exception& e) {  // memory, in practice
+    response.message = e.what();
+  }
+  return true;
+}
+
+bool MapperRos::OnSetState(SetMapperState::Request& request, SetMapperState::Response& response) {
+  try {
+    mapper_->LoadState(std::string(request.state.begin(), request.state.end()));
+  } catch (const std::exception& e) {
+    response.message = e.what();
+    ROS_WARN("mapper_node: state refused, keeping the map: %s", e.what());
+    return true;
+  }
+  // Until the next integrated scan the robot is taken to be where the state left it (LoadState's assumption).
+  if (!last_scan_frame_.empty()) {
+    try {
+      const core::Pose2d laser_in_odom =
+          ToPose2d(tf_buffer_.lookupTransform(options_.odom_frame, last_scan_frame_, ros::Time(0)).transform);
+      map_to_odom_ = core::Compose(mapper_->BestPose(), core::Between(laser_in_odom, core::Pose2d{}));
+    } catch (const tf2::TransformException&) {  // the next integrated scan sets it
+    }
+  }
+  // Subscribers get the loaded map now, not at the next scan that changes it enough.
+  const core::MapperStats stats = mapper_->Stats();
+  posterior_filter_.Reset();
+  map_published_ = false;
+  if (stats.num_scans_integrated > 0) {
+    const ros::Time stamp = last_scan_stamp_.isZero() ? ros::Time::now() : last_scan_stamp_;
+    const core::DenseGrid grid = mapper_->BestMap().ToDenseGrid();
+    PublishPosteriorIfChanged(grid, stats, stamp);
+    PublishMap(grid, stamp);
+  }
+  response.success = true;
+  response.message = "loaded: " + std::to_string(stats.num_scans_integrated) + " scans integrated, P " +
+                     std::to_string(stats.map_confidence);
+  ROS_INFO("mapper_node: state %s", response.message.c_str());
   return true;
 }
 

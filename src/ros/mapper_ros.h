@@ -19,7 +19,9 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "param_loading.h"
+#include "rl_slam/GetMapperState.h"
 #include "rl_slam/SetInitialPose.h"
+#include "rl_slam/SetMapperState.h"
 #include "rl_slam/core/map_posterior.h"
 #include "rl_slam/core/rbpf_mapper.h"
 
@@ -44,6 +46,8 @@ class MapperRos {
   void RelocalizeBefore(const sensor_msgs::LaserScan& scan, const core::Pose2d& laser_in_odom);
   bool OnDynamicMap(nav_msgs::GetMap::Request& request, nav_msgs::GetMap::Response& response);
   bool OnReset(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  bool OnGetState(GetMapperState::Request& request, GetMapperState::Response& response);
+  bool OnSetState(SetMapperState::Request& request, SetMapperState::Response& response);
   void OnReconfigure(MapperConfig& config, uint32_t level);
 
   // map -> odom on tf and ~map_correction: once for every scan received, whatever became of it.
@@ -72,6 +76,8 @@ class MapperRos {
   ros::ServiceServer dynamic_map_service_;
   ros::ServiceServer reset_service_;
   ros::ServiceServer set_initial_pose_service_;
+  ros::ServiceServer get_state_service_;
+  ros::ServiceServer set_state_service_;
   std::unique_ptr<dynamic_reconfigure::Server<MapperConfig>> reconfigure_server_;
 
   core::Pose2d map_to_odom_;  // identity until the first integrated scan
@@ -82,6 +88,7 @@ class MapperRos {
   std::optional<InitialPose> pending_initial_pose_;
   int64_t scans_received_ = 0;
   ros::Time last_scan_stamp_;
+  std::string last_scan_frame_;
   nav_msgs::OccupancyGrid published_map_;  // the last map on the topic, answered by dynamic_map
   bool map_published_ = false;
   uint32_t posterior_sequence_ = 0;

@@ -16,6 +16,8 @@ constexpr char kPosteriorTopic[] = "map_posterior";
 constexpr char kCorrectionTopic[] = "map_correction";
 constexpr char kResetService[] = "reset";
 constexpr char kSetInitialPoseService[] = "set_initial_pose";
+constexpr char kGetStateService[] = "get_state";
+constexpr char kSetStateService[] = "set_state";
 
 }  // namespace rl_slam::ros_glue
 

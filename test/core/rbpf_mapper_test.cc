@@ -316,6 +316,89 @@ TEST(RbpfMapperTest, TunableOptionsChangeWhileMappingOthersNeedANewMapper) {
   EXPECT_DOUBLE_EQ(mapper.options().linear_update_meters, 0.1);
 }
 
+TEST(RbpfMapperTest, ASavedStateContinuesExactlyAsTheFilterWould) {
+  const SimulatedRun& run = Loop();
+  const size_t saved_at = run.scans.size() / 2;
+  RbpfMapper original(TestOptions());
+  for (size_t i = 0; i < saved_at; ++i) original.AddScan(run.scans[i], run.odometry[i]);
+  const std::string stopped_state = original.SaveState();
+  original.Relocalize(original.BestPose());  // a pending relocalization is part of the state
+  const std::string state = original.SaveState();
+
+  MapperOptions other_seed_and_threads = TestOptions();
+  other_seed_and_threads.seed = 99;  // the saved random state replaces the seed's
+  other_seed_and_threads.num_threads = 1;
+  RbpfMapper restored(other_seed_and_threads);
+  restored.AddScan(run.scans[0], run.odometry[0]);  // whatever it held is replaced
+  restored.LoadState(state);
+  EXPECT_EQ(restored.SaveState(), state);
+  EXPECT_LT(restored.Stats().num_allocated_tiles,  // particles still share their maps' storage
+            TestOptions().num_particles * restored.BestMap().NumAllocatedTiles());
+  EXPECT_EQ(restored.Stats().num_allocated_tiles, original.Stats().num_allocated_tiles);
+
+  for (size_t i = saved_at; i < run.scans.size(); ++i) {
+    ASSERT_EQ(original.AddScan(run.scans[i], run.odometry[i]), restored.AddScan(run.scans[i], run.odometry[i]));
+  }
+  EXPECT_EQ(restored.BestMap().ToDenseGrid().probabilities, original.BestMap().ToDenseGrid().probabilities);
+  EXPECT_TRUE(SameTrajectory(restored.BestTrajectory(), original.BestTrajectory()));
+  EXPECT_TRUE(SameTrajectory(restored.OnlineTrajectory(), original.OnlineTrajectory()));
+  EXPECT_EQ(restored.Stats().num_scans_received, original.Stats().num_scans_received);
+  EXPECT_EQ(restored.Stats().num_resamplings, original.Stats().num_resamplings);
+  EXPECT_EQ(restored.Stats().effective_sample_size, original.Stats().effective_sample_size);
+
+  // A resumed run's clock and odometry start anew: the loaded filter goes on from where it stopped instead of
+  // resetting, and tracks the robot through the new odometry frame.
+  RbpfMapper restarted(TestOptions());
+  restarted.LoadState(stopped_state);
+  const double restart = run.scans[saved_at].timestamp_seconds - 0.1;
+  const Pose2d new_origin = run.odometry[saved_at - 1];
+  for (size_t i = saved_at; i < run.scans.size(); ++i) {
+    RangeScan scan = run.scans[i];
+    scan.timestamp_seconds -= restart;
+    restarted.AddScan(scan, Between(new_origin, run.odometry[i]));
+  }
+  const Pose2d truth = run.truth.back(), estimate = restarted.BestPose();
+  EXPECT_EQ(restarted.Stats().num_resets, 0);
+  EXPECT_GT(restarted.Stats().num_scans_integrated, 2 * original.Stats().num_scans_integrated / 3);
+  EXPECT_LT(std::hypot(estimate.x - truth.x, estimate.y - truth.y), 0.1);
+  EXPECT_LT(std::abs(NormalizeAngle(estimate.theta - truth.theta)), 0.05);
+
+  RbpfMapper empty(TestOptions());  // a filter that has seen no scan saves and loads too
+  RbpfMapper from_empty(TestOptions());
+  from_empty.AddScan(run.scans[0], run.odometry[0]);
+  from_empty.LoadState(empty.SaveState());
+  EXPECT_EQ(from_empty.Stats().num_scans_integrated, 0);
+  EXPECT_EQ(from_empty.AddScan(run.scans[1], run.odometry[1]), AddScanStatus::kIntegrated);
+}
+
+TEST(RbpfMapperTest, ForeignOrDamagedStatesAreRefusedAndChangeNothing) {
+  const SimulatedRun& run = Loop();
+  RbpfMapper saved(TestOptions());
+  for (size_t i = 0; i < 40; ++i) saved.AddScan(run.scans[i], run.odometry[i]);
+  const std::string state = saved.SaveState();
+
+  RbpfMapper mapper(TestOptions());
+  for (size_t i = 0; i < 20; ++i) mapper.AddScan(run.scans[i], run.odometry[i]);
+  const std::string before = mapper.SaveState();
+  std::string flipped = state;
+  flipped[flipped.size() / 2] ^= 0x10;
+  std::string wrong_checksum_and_layout = state.substr(0, 100) + state.substr(200);
+  for (const std::string& damaged :
+       {std::string(), std::string("not a state at all"), state.substr(0, state.size() - 1), flipped,
+        wrong_checksum_and_layout}) {
+    EXPECT_THROW(mapper.LoadState(damaged), std::runtime_error);
+  }
+  MapperOptions more_particles = TestOptions();
+  more_particles.num_particles += 1;
+  RbpfMapper other(more_particles);
+  EXPECT_THROW(other.LoadState(state), std::invalid_argument);
+  MapperOptions finer = TestOptions();
+  finer.grid.resolution_meters = 0.025;
+  RbpfMapper finer_mapper(finer);
+  EXPECT_THROW(finer_mapper.LoadState(state), std::invalid_argument);
+  EXPECT_EQ(mapper.SaveState(), before);
+}
+
 TEST(RbpfMapperTest, BadScansAreRejectedWithoutSideEffects) {
   RbpfMapper mapper(TestOptions());
   const auto room = testing::SyntheticRoom();

@@ -245,9 +245,10 @@ def test_checkpoint_round_trip_restores_everything(tmp_path):
     fill(agent)
     for _ in range(5):
         agent.update()
-    agent.save(tmp_path / "ck.pt", {"episodes": 7})
+    map_state = bytes(range(256)) * 3  # an environment's state (a live map) travels as it was given
+    agent.save(tmp_path / "ck.pt", {"episodes": 7}, environment_state=map_state)
     restored = DDPGAgent(44, SMALL, seed=99)
-    assert restored.load(tmp_path / "ck.pt") == {"episodes": 7}
+    assert restored.load(tmp_path / "ck.pt") == ({"episodes": 7}, map_state)
     state = np.ones(44, dtype=np.float32)
     np.testing.assert_array_equal(agent.act(state, explore=True), restored.act(state, explore=True))
     assert agent.update() == restored.update()  # same buffer, same sampling RNG, same optimiser state

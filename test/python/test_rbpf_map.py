@@ -114,3 +114,34 @@ def test_same_seed_same_map_and_poses():
         environment.close()
     for first, second in zip(*runs):
         np.testing.assert_array_equal(first, second)
+
+
+def test_a_saved_live_map_goes_on_in_another_environment_as_it_would_have(env):
+    drive(env, 200)
+    state = env.map_source.save_state()
+    resumed = NavEnv(load_world("Env-1"), reward=RewardParams(shaped=True), map_source=RbpfMap(seed=7), seed=0)
+    resumed.load_state(state)  # a new simulator: its clock and odometry start anew, the filter's seed differs
+    try:
+        for environment in (env, resumed):
+            environment.reset(seed=11)
+        for step in range(60):
+            action = np.array([0.8, math.sin(step / 7.0)])
+            (_, reward, *_, info), (_, resumed_reward, *_, resumed_info) = env.step(action), resumed.step(action)
+            assert resumed_reward == reward and resumed_info["map_confidence"] == info["map_confidence"]
+        np.testing.assert_array_equal(resumed.map_source.occupied_cells(), env.map_source.occupied_cells())
+        assert resumed.map_source.pose(resumed.simulator) == env.map_source.pose(env.simulator)
+    finally:
+        resumed.close()
+
+
+def test_foreign_or_damaged_map_states_are_refused_and_change_nothing(env):
+    drive(env, 50)
+    state = env.map_source.save_state()
+    other = RbpfMap(seed=0, particles=2)
+    before = other.save_state()
+    with pytest.raises(MapperLibraryError, match="other particle, grid or range options"):
+        other.load_state(state)
+    for damaged in (b"", b"junk", state[:-1], state[: len(state) // 2]):
+        with pytest.raises(MapperLibraryError):
+            other.load_state(damaged)
+    assert other.save_state() == before

@@ -2,6 +2,7 @@ import csv
 import dataclasses
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -17,6 +18,7 @@ from rl_slam.agent.ddpg import DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train, updates_due
 from rl_slam.env.nav_env import NavEnv
+from rl_slam.env.rbpf_map import RbpfMap
 from rl_slam.eval import training_run
 from rl_slam.eval.metrics import summarise
 from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
@@ -30,8 +32,8 @@ configure_torch()
 PARAMS = DDPGParams(hidden_units=16, replay_size=500, batch_size=8, learning_starts=8)
 
 
-def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False, **limits):
-    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False, map_source=None, **limits):
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), map_source=map_source, seed=0)
     agent = DDPGAgent(44, PARAMS, seed=agent_seed)
     counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None,
                      tensorboard=tensorboard, **limits)
@@ -63,6 +65,26 @@ def test_resumed_run_equals_an_uninterrupted_one(tmp_path):
     counters, resumed = run(tmp_path / "resumed", 5, resume=True, agent_seed=123)  # the seed is restored too
     assert counters["episodes"] == 5
     assert strip_timing(resumed) == strip_timing(straight)
+
+
+def test_resumed_run_on_the_live_map_equals_an_uninterrupted_one(tmp_path):
+    """The checkpoint keeps the RBPF map: the resumed run's map rewards are those the uninterrupted run got."""
+    def live_map():
+        return RbpfMap(seed=0, particles=4)
+
+    _, straight = run(tmp_path / "straight", 5, map_source=live_map())
+    run(tmp_path / "resumed", 2, map_source=live_map())
+    shutil.copytree(tmp_path / "resumed", tmp_path / "new_map")
+    _, resumed = run(tmp_path / "resumed", 5, resume=True, map_source=live_map())
+    assert strip_timing(resumed) == strip_timing(straight)
+
+    checkpoint = tmp_path / "new_map" / "checkpoint.pt"  # the same checkpoint without its map: the test can tell
+    state = torch.load(checkpoint, weights_only=True)
+    del state["environment"]
+    torch.save(state, checkpoint)
+    _, new_map = run(tmp_path / "new_map", 5, resume=True, map_source=live_map())
+    assert strip_timing(new_map)[:2] == strip_timing(straight)[:2]
+    assert strip_timing(new_map)[2:] != strip_timing(straight)[2:]
 
 
 def test_same_seed_same_run(tmp_path):

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """mapper_node behind the simulator bridge: it publishes map, map -> odom, the posterior and a correction per scan,
-and serves dynamic_map, ~reset (which the bridge calls when it loads another world) and ~set_initial_pose."""
+and serves dynamic_map, ~reset (which the bridge calls when it loads another world), ~set_initial_pose, and
+~get_state / ~set_state."""
 
 import math
 import re
@@ -23,7 +24,8 @@ from std_srvs.srv import Trigger
 from wall_clock import TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
 
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
-from rl_slam.srv import LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose
+from rl_slam.srv import GetMapperState, LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose, \
+    SetMapperState
 
 START = ResetEpisodeRequest(set_start=True, start=Pose2D(-2.0, -1.2, 0.0), set_goal=True, goal=Point(2.3, 1.6, 0.0))
 # Topics with a message every step (the map and the posterior come at intervals).
@@ -159,6 +161,36 @@ class MapperNodeTest(unittest.TestCase):
             self.drive(100, v=0.15, w=0.6)  # the odometry's heading drifts: see mapper_node.test
             error = self.filter_error(self.get("sim_bridge/ground_truth"))
             self.assertLess(error, 0.1, f"filter {error:.2f} m off after a reset to {start}")
+
+    def test_4a_a_saved_state_brings_the_map_back(self):
+        get_state = rospy.ServiceProxy("mapper/get_state", GetMapperState)
+        set_state = rospy.ServiceProxy("mapper/set_state", SetMapperState)
+        saved = get_state()  # the map of the drives so far
+        self.assertTrue(saved.success, saved.message)
+        refused = set_state(state=b"not a state")
+        self.assertFalse(refused.success)
+        self.assertIn("not a saved mapper state", refused.message)
+
+        self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
+        with self.lock:
+            self.history["mapper/map_posterior"] = []
+        self.start()
+        self.drive(5)  # a new map, of what the start pose sees
+        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]))
+        with self.lock:
+            new_map = self.history["mapper/map_posterior"][-1]
+            self.history["mapper/map_posterior"] = []
+        loaded = set_state(state=saved.state)
+        self.assertTrue(loaded.success, loaded.message)
+        self.assertGreater(int(re.search(r"(\d+) scans integrated", loaded.message).group(1)), 50, loaded.message)
+        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]), "no posterior after the load")
+        with self.lock:
+            loaded_map = self.history["mapper/map_posterior"][0]
+        self.assertGreater(loaded_map.sequence, new_map.sequence)
+        self.assertGreater(len(loaded_map.occupied_x), len(new_map.occupied_x))
+        self.start()  # the bridge's initial pose places the robot in the loaded map
+        self.drive(50)
+        self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
 
     def test_5_bad_initial_poses_are_ignored(self):
         publisher = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=2)

@@ -1,17 +1,19 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
-with resume:=true continues the first, and with repeatable:=true another run of the same seed repeats the first,
+with resume:=true continues the first (the mapper's filter included), and with repeatable:=true another run of the same seed repeats the first,
 rewards included, all at a speed cap given to the launch; a corrupt checkpoint or a bad parameter ends the launch
 with a clear error."""
 
 import csv
 import json
+import re
 import shutil
 import tempfile
 import unittest
 from pathlib import Path
 
 import rostest
+import torch
 
 from own_master import roslaunch  # test/ros/own_master.py
 
@@ -84,6 +86,9 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(summary["ddpg"]["n_step"], 3)  # the launch's default agent is config/ddpg_td3.yaml's
         # ... with its speed cap from the launch; the validation and evaluations drive at it (or they would refuse).
         self.assertEqual(summary["ddpg"]["max_linear_speed"], 0.3)
+        # The checkpoint keeps the mapper's filter (~get_state), for the resume below to give back (~set_state).
+        checkpoint = torch.load(output_dir / "checkpoint.pt", weights_only=True)
+        self.assertGreater(checkpoint["environment"].numel(), 10000)
         first_rows = rows(output_dir)
         self.assertEqual(len(first_rows), 3)
         self.assertEqual(int(first_rows[-1]["env_steps"]), summary["env_steps"])
@@ -97,6 +102,11 @@ class TrainLaunchTest(unittest.TestCase):
 
         second = train(output_dir, 5, resume=True)
         self.assertIn("resumed from", second.stdout, second.stdout[-3000:])
+        loaded = re.search(r"mapper_node: state loaded: (\d+) scans integrated", second.stdout)
+        self.assertIsNotNone(loaded, second.stdout[-3000:])
+        # The first run's map: each of its 3 episodes began with an integrated scan (the start's relocalization); a
+        # new map would hold only the resumed run's probe step.
+        self.assertGreaterEqual(int(loaded.group(1)), 3)
         resumed = rows(output_dir)
         self.assertEqual(len(resumed), 5)
         self.assertEqual(resumed[:3], first_rows)

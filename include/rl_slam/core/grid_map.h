@@ -14,6 +14,9 @@
 
 namespace rl_slam::core {
 
+class ByteReader;
+class ByteWriter;
+
 // floor() as an int without a libm call (x86-64 without SSE4.1 has no
 // floor instruction; this runs several times per beam and candidate pose).
 inline int FloorToInt(double value) {
@@ -125,6 +128,12 @@ class GridMap {
   // Appends the address of every tile held, to count distinct tiles across
   // maps that share storage.
   void AppendTileAddresses(std::vector<const void*>* addresses) const;
+
+  // Writes `maps` (all of one GridOptions) with each distinct block and tile once, so that maps sharing storage
+  // share it again when read back: a filter's particles cost little more than one map.
+  static void SaveMaps(const std::vector<const GridMap*>& maps, ByteWriter* out);
+  // Reads what SaveMaps wrote. Throws std::runtime_error for damaged input.
+  static std::vector<GridMap> LoadMaps(const GridOptions& options, ByteReader* in);
 
  private:
   struct Tile {

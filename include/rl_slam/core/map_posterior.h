@@ -25,6 +25,10 @@ class PosteriorChangeFilter {
   bool Passes(const DenseGrid& grid, double confidence, double confidence_threshold,
               double occupied_change_threshold);
   void Reset();
+  // The reference, for a filter that goes on in another process (the Python bindings' saved state). Load throws
+  // std::runtime_error for damaged input and then changes nothing.
+  void Save(ByteWriter* out) const;
+  void Load(ByteReader* in);
 
  private:
   bool has_reference_ = false;

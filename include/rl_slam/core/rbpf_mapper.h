@@ -5,6 +5,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "rl_slam/core/grid_map.h"
@@ -100,6 +101,19 @@ class RbpfMapper {
   // or change one that needs a new filter (particles, seed, threads, grid, ranges).
   void UpdateTunableOptions(const MapperOptions& options);
 
+  // The whole filter as bytes: particles, their maps, weights and trajectories, the random state and the counters,
+  // so that a filter given them by LoadState integrates the next scans exactly as this one would (a training run's
+  // checkpoint keeps its map this way).
+  std::string SaveState() const;
+  // Replaces this filter's state by one SaveState wrote, keeping this filter's tunable options. If the next
+  // accepted scan is stamped before the saved state's newest scan by more than backward_time_reset, its input
+  // started anew (a resumed run's simulator, a restarted robot): instead of resetting, the filter takes its time
+  // from there, and that scan's odometry as where the robot stopped (a new odometry frame; Relocalize first if the
+  // robot moved meanwhile). Throws std::invalid_argument if the saved filter had other particle, grid or range
+  // options, std::runtime_error if the bytes are not such a state or are damaged; after a throw the filter is as
+  // it was.
+  void LoadState(const std::string& state);
+
   const GridMap& BestMap() const;
   Pose2d BestPose() const;
   // Poses of the best particle's lineage at each integrated scan since the
@@ -146,6 +160,7 @@ class RbpfMapper {
   size_t beam_count_ = 0;
   Pose2d last_odom_pose_;            // at the previous accepted scan
   std::optional<Pose2d> pending_relocalization_;
+  bool clock_may_restart_ = false;   // loaded, no scan accepted since
   double linear_distance_since_update_ = 0.0;
   double angular_distance_since_update_ = 0.0;
   double last_update_time_ = 0.0;

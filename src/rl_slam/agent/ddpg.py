@@ -29,6 +29,12 @@ AVERAGE_ACTOR = "actor_average"
 """Checkpoint key of the moving average that policy_average_tau > 0 delivers."""
 
 
+class Restored(NamedTuple):
+    """What DDPGAgent.load gives back beside the agent's own state."""
+    counters: Dict[str, Any]
+    environment_state: Optional[bytes]  # None: the checkpoint holds none
+
+
 class PreparedBatch(NamedTuple):
     """A replay batch as tensors, with its TD targets (DDPGAgent.prepare_update)."""
     states: torch.Tensor
@@ -226,7 +232,10 @@ class DDPGAgent:
 
     # --- checkpoints ----------------------------------------------------------------------------------------
 
-    def state_dict(self, counters: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
+    def state_dict(self, counters: Optional[Dict[str, Any]] = None,
+                   environment_state: Optional[bytes] = None) -> Dict[str, Any]:
+        environment = {} if environment_state is None else {
+            "environment": torch.frombuffer(bytearray(environment_state), dtype=torch.uint8)}
         return {
             "format": CHECKPOINT_FORMAT,
             "state_dim": self.state_dim,
@@ -244,14 +253,18 @@ class DDPGAgent:
             "target_noise_rng": self.target_noise_rng.get_state(),
             "updates": self.updates,
             "counters": dict(counters or {}),
+            **environment,
         }
 
-    def save(self, path: Union[str, Path], counters: Optional[Dict[str, Any]] = None) -> None:
-        """Writes a checkpoint atomically: a killed process leaves the previous file intact."""
-        save_atomically(self.state_dict(counters), Path(path))
+    def save(self, path: Union[str, Path], counters: Optional[Dict[str, Any]] = None,
+             environment_state: Optional[bytes] = None) -> None:
+        """Writes a checkpoint atomically: a killed process leaves the previous file intact. environment_state:
+        what the environment keeps beside the agent (a training environment's live map), given back by load."""
+        save_atomically(self.state_dict(counters, environment_state), Path(path))
 
-    def load(self, path: Union[str, Path]) -> Dict[str, Any]:
-        """Restores everything from a checkpoint; returns its counters. Never executes code from the file."""
+    def load(self, path: Union[str, Path]) -> Restored:
+        """Restores everything from a checkpoint; returns its counters and environment state. Never executes code
+        from the file."""
         state = load_checkpoint(path)
         if state["state_dim"] != self.state_dim:
             raise CheckpointError(f"{path}: checkpoint of a {state['state_dim']}-dim agent does not fit this "
@@ -278,7 +291,8 @@ class DDPGAgent:
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"{path}: incompatible checkpoint: {exc}") from None
         self.updates = int(state["updates"])
-        return dict(state["counters"])
+        environment = state.get("environment")
+        return Restored(dict(state["counters"]), None if environment is None else environment.numpy().tobytes())
 
 
 def checkpoint_policy(state: Dict[str, Any]) -> Dict[str, Any]:

@@ -60,8 +60,18 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_targets": 0.0,
               "learner_wait": 0.0, "validation": 0.0}
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
+    # NavEnv and RosNavEnv keep their live map in the checkpoint, so that a resumed run's map reward goes on with
+    # the map it had; any other gymnasium.Env has nothing to keep.
+    environment = env.unwrapped
+    keeps_state = hasattr(environment, "save_state")
     if resume and checkpoint.exists():
-        counters.update(agent.load(checkpoint))
+        restored = agent.load(checkpoint)
+        counters.update(restored.counters)
+        if keeps_state and restored.environment_state is not None:
+            try:
+                environment.load_state(restored.environment_state)
+            except (RuntimeError, ValueError) as exc:  # the agent goes on; only the map starts anew
+                log(f"resume: the checkpoint's map was not restored, a new one starts: {exc}")
         log(f"resumed from {checkpoint}: episode {counters['episodes']}, {counters['env_steps']} steps")
     timing.update(counters.get("time_s", {}))  # a checkpoint of an older version may lack some keys
     counters["time_s"] = timing
@@ -179,7 +189,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 f"{steps_per_s:.0f} steps/s | P {row['map_confidence']:.2f}")
             window_start, window_steps = now, 0
         if checkpoint_due:
-            agent.save(checkpoint, counters)
+            agent.save(checkpoint, counters, _environment_state(environment, log) if keeps_state else None)
     learner.shutdown()
     counters["stopped_by"] = budget_spent()
     if events is not None:
@@ -198,6 +208,14 @@ class _PendingValidation(NamedTuple):
     episode: int
     policy: Dict[str, Any]
     result: Future
+
+
+def _environment_state(environment, log: Callable[[str], None]) -> Optional[bytes]:
+    try:
+        return environment.save_state()
+    except (RuntimeError, ValueError) as exc:  # the agent's part of the checkpoint still counts
+        log(f"checkpoint without the map: {exc}")
+        return None
 
 
 def _next_multiple(steps: int, every: int) -> int:

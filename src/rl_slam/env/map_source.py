@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Mapping, Tuple
+from typing import Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -27,6 +27,13 @@ class MapSource:
 
     def close(self) -> None:
         """Frees what the source holds."""
+
+    def save_state(self) -> Optional[bytes]:
+        """What a training checkpoint keeps of the source for a resumed run (a live map), or None: nothing."""
+        return None
+
+    def load_state(self, state: bytes) -> None:
+        """Goes on from what save_state gave, in this process or another."""
 
     def occupied_cells(self) -> np.ndarray:
         """(N, 2) centres (m) of the cells the map holds occupied, in the frame of pose()."""

@@ -101,6 +101,13 @@ class NavEnv(gymnasium.Env):
         info = {"outcome": result.outcome, "terms": terms, "map_confidence": self.map_source.confidence()}
         return self._observation(), terms.total, terminated, truncated, info
 
+    def save_state(self) -> Optional[bytes]:
+        """What a training checkpoint keeps beside the agent: the map source's (RbpfMap: the live map)."""
+        return self.map_source.save_state()
+
+    def load_state(self, state: bytes) -> None:
+        self.map_source.load_state(state)
+
     def _observation(self) -> np.ndarray:
         ranges = to_observation(self.simulator.scan("agent"), self.lidar)
         distance, bearing = goal_polar(self.simulator.odometry.pose, self.nav.episode.goal)

@@ -11,6 +11,7 @@ as the bridge's initial pose does. The library is found through RL_SLAM_MAPPER_L
 from __future__ import annotations
 
 import ctypes
+import io
 import logging
 import os
 from pathlib import Path
@@ -83,6 +84,10 @@ def load_library() -> ctypes.CDLL:
         "rl_slam_mapper_update_posterior": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_double, ctypes.c_double,
                                                            c_double_p, ctypes.POINTER(ctypes.c_int)]),
         "rl_slam_mapper_copy_occupied": (None, [ctypes.c_void_p, c_double_p, ctypes.c_int]),
+        "rl_slam_mapper_save_state": (ctypes.c_size_t, [ctypes.c_void_p]),
+        "rl_slam_mapper_copy_state": (None, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t]),
+        "rl_slam_mapper_load_state": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t,
+                                                     ctypes.c_char_p, ctypes.c_size_t]),
     }
     for name, (restype, argtypes) in signatures.items():
         function = getattr(library, name)
@@ -133,6 +138,22 @@ class RbpfMapper:
 
     def reset(self) -> None:
         self._lib.rl_slam_mapper_reset(self._handle)
+
+    def save_state(self) -> bytes:
+        """The whole filter (core::RbpfMapper::SaveState), for load_state in this or another process."""
+        size = self._lib.rl_slam_mapper_save_state(self._handle)
+        if size == 0:
+            raise MapperLibraryError("the mapper failed to save its state")
+        buffer = ctypes.create_string_buffer(size)
+        self._lib.rl_slam_mapper_copy_state(self._handle, buffer, size)
+        return buffer.raw
+
+    def load_state(self, state: bytes) -> None:
+        """Replaces the filter by a saved one. Raises MapperLibraryError, changing nothing, for bytes that are not
+        a mapper's state, are damaged, or come from a filter with other particle, grid or range options."""
+        error = ctypes.create_string_buffer(512)
+        if self._lib.rl_slam_mapper_load_state(self._handle, state, len(state), error, len(error)) != 0:
+            raise MapperLibraryError(f"mapper state refused: {error.value.decode()}")
 
     def best_pose(self) -> Pose2D:
         pose = (ctypes.c_double * 3)()
@@ -228,6 +249,27 @@ class RbpfMap(MapSource):
             if name not in self.scans_rejected:
                 _log.warning("RbpfMap: scan not used: %s", name)
             self.scans_rejected[name] = self.scans_rejected.get(name, 0) + 1
+
+    def save_state(self) -> Optional[bytes]:
+        """The filter, the posterior change filter and the posterior the reward uses: a run resumed from them in
+        another process gets the rewards this one would have."""
+        stream = io.BytesIO()
+        np.savez(stream, mapper=np.frombuffer(self.mapper.save_state(), dtype=np.uint8), cells=self._cells,
+                 confidence=self._confidence, map_to_odom=np.asarray(self._map_to_odom))
+        return stream.getvalue()
+
+    def load_state(self, state: bytes) -> None:
+        """Raises MapperLibraryError, changing nothing, for a state that is not RbpfMap's or does not fit it."""
+        try:
+            with np.load(io.BytesIO(state), allow_pickle=False) as saved:
+                mapper, cells = saved["mapper"].tobytes(), saved["cells"].reshape(-1, 2)
+                confidence, map_to_odom = float(saved["confidence"]), tuple(float(v) for v in saved["map_to_odom"])
+            if len(map_to_odom) != 3:
+                raise ValueError(f"map_to_odom of {len(map_to_odom)} values")
+        except Exception as exc:  # numpy raises many types for a damaged archive; all mean the same here
+            raise MapperLibraryError(f"not a saved RbpfMap state ({type(exc).__name__}: {exc})") from None
+        self.mapper.load_state(mapper)
+        self._cells, self._confidence, self._map_to_odom = cells, confidence, map_to_odom
 
     def occupied_cells(self) -> np.ndarray:
         return self._cells

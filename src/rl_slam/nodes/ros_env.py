@@ -22,20 +22,26 @@ from rl_slam.msg import EpisodeStatus, RewardTerms
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
 from rl_slam.sim.navigation import Outcome
-from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
+from rl_slam.srv import GetMapperState, ResetEpisode, ResetEpisodeRequest, SetMapperState
 
 
 STARTUP_TIMEOUT_S = 90.0
 """How long the first whole step may take to come back: rospy's connect retries back off to 16 s and more."""
 STARTUP_RETRY_S = 1.0
 """Reset again after this long without the probe step's messages."""
+MAPPER_SERVICE_WAIT_S = 5.0
+"""How long save_state and load_state look for the mapper's services (a stack may run another mapper)."""
 
 
 class RosNavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, max_linear_speed: float = 0.25, max_angular_speed: float = 1.0, timeout: float = 30.0) -> None:
+    def __init__(self, max_linear_speed: float = 0.25, max_angular_speed: float = 1.0, timeout: float = 30.0,
+                 mapper: str = "mapper") -> None:
+        """mapper: the namespace of mapper_node's services, whose filter save_state and load_state carry."""
         self.timeout = timeout
+        self._mapper = mapper
+        self._mapper_services: Optional[Dict[str, rospy.ServiceProxy]] = None
         self.action_scale = np.array([max_linear_speed, max_angular_speed])
         self.lidar = AGENT_LIDAR
         high = np.concatenate([np.full(40, self.lidar.max_range), [10.0, math.pi], self.action_scale])
@@ -149,6 +155,47 @@ class RosNavEnv(gymnasium.Env):
         distance, bearing = goal_polar(planar_pose(odom.pose.pose), (status.goal.x, status.goal.y))
         velocity = [odom.twist.twist.linear.x, odom.twist.twist.angular.z]
         return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
+
+    def save_state(self) -> Optional[bytes]:
+        """mapper_node's filter (its ~get_state), for a training checkpoint; None where the stack has no such
+        mapper. Raises RuntimeError if the mapper fails to give it."""
+        services = self._mapper_state_services()
+        if services is None:
+            return None
+        try:
+            response = services["get"]()
+        except rospy.ServiceException as exc:
+            raise RuntimeError(f"{self._mapper}/get_state failed: {exc}") from None
+        if not response.success:
+            raise RuntimeError(f"{self._mapper}/get_state failed: {response.message}")
+        return bytes(response.state)
+
+    def load_state(self, state: bytes) -> None:
+        """Hands a filter save_state gave to mapper_node (its ~set_state). Raises RuntimeError if the mapper refuses
+        it or is not there."""
+        services = self._mapper_state_services()
+        if services is None:
+            raise RuntimeError(f"no {self._mapper}/set_state service to give the map to")
+        try:
+            response = services["set"](state=state)
+        except rospy.ServiceException as exc:
+            raise RuntimeError(f"{self._mapper}/set_state failed: {exc}") from None
+        if not response.success:
+            raise RuntimeError(f"{self._mapper}/set_state refused the map: {response.message}")
+
+    def _mapper_state_services(self) -> Optional[Dict[str, rospy.ServiceProxy]]:
+        if self._mapper_services is None:
+            names = {"get": f"{self._mapper}/get_state", "set": f"{self._mapper}/set_state"}
+            try:
+                for name in names.values():
+                    rospy.wait_for_service(name, timeout=MAPPER_SERVICE_WAIT_S)
+            except rospy.ROSException:
+                rospy.logwarn("RosNavEnv: no %s services: checkpoints keep no map", self._mapper)
+                self._mapper_services = {}
+            else:
+                self._mapper_services = {"get": rospy.ServiceProxy(names["get"], GetMapperState),
+                                         "set": rospy.ServiceProxy(names["set"], SetMapperState)}
+        return self._mapper_services or None
 
     def close(self) -> None:
         for subscriber in self._subscribers:

@@ -162,36 +162,6 @@ class MapperNodeTest(unittest.TestCase):
             error = self.filter_error(self.get("sim_bridge/ground_truth"))
             self.assertLess(error, 0.1, f"filter {error:.2f} m off after a reset to {start}")
 
-    def test_4a_a_saved_state_brings_the_map_back(self):
-        get_state = rospy.ServiceProxy("mapper/get_state", GetMapperState)
-        set_state = rospy.ServiceProxy("mapper/set_state", SetMapperState)
-        saved = get_state()  # the map of the drives so far
-        self.assertTrue(saved.success, saved.message)
-        refused = set_state(state=b"not a state")
-        self.assertFalse(refused.success)
-        self.assertIn("not a saved mapper state", refused.message)
-
-        self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
-        with self.lock:
-            self.history["mapper/map_posterior"] = []
-        self.start()
-        self.drive(5)  # a new map, of what the start pose sees
-        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]))
-        with self.lock:
-            new_map = self.history["mapper/map_posterior"][-1]
-            self.history["mapper/map_posterior"] = []
-        loaded = set_state(state=saved.state)
-        self.assertTrue(loaded.success, loaded.message)
-        self.assertGreater(int(re.search(r"(\d+) scans integrated", loaded.message).group(1)), 50, loaded.message)
-        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]), "no posterior after the load")
-        with self.lock:
-            loaded_map = self.history["mapper/map_posterior"][0]
-        self.assertGreater(loaded_map.sequence, new_map.sequence)
-        self.assertGreater(len(loaded_map.occupied_x), len(new_map.occupied_x))
-        self.start()  # the bridge's initial pose places the robot in the loaded map
-        self.drive(50)
-        self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
-
     def test_5_bad_initial_poses_are_ignored(self):
         publisher = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=2)
         self.assertTrue(wait_for(lambda: publisher.get_num_connections() > 0))  # the mapper
@@ -225,6 +195,39 @@ class MapperNodeTest(unittest.TestCase):
             answer = set_initial_pose(pose)
             self.assertFalse(answer.success)
             self.assertIn(reason, answer.message)
+
+    def test_5a_a_saved_state_brings_the_map_back(self):
+        get_state = rospy.ServiceProxy("mapper/get_state", GetMapperState)
+        set_state = rospy.ServiceProxy("mapper/set_state", SetMapperState)
+        saved = get_state()  # the map of the drives so far
+        self.assertTrue(saved.success, saved.message)
+        refused = set_state(state=b"not a state")
+        self.assertFalse(refused.success)
+        self.assertIn("not a saved mapper state", refused.message)
+
+        self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
+        with self.lock:
+            self.history["mapper/map_posterior"] = []
+        self.start()
+        self.drive(5)  # a new map, of what the start pose sees
+        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]))
+        with self.lock:
+            new_map = self.history["mapper/map_posterior"][-1]
+            self.history["mapper/map_posterior"] = []
+        loaded = set_state(state=saved.state)
+        self.assertTrue(loaded.success, loaded.message)
+        self.assertGreater(int(re.search(r"(\d+) scans integrated", loaded.message).group(1)), 50, loaded.message)
+        self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]), "no posterior after the load")
+        with self.lock:
+            loaded_map = self.history["mapper/map_posterior"][0]
+        self.assertGreater(loaded_map.sequence, new_map.sequence)
+        self.assertGreater(len(loaded_map.occupied_x), len(new_map.occupied_x))
+        # Elsewhere in the room: the bridge's initial pose places the robot in the loaded map, which tracks it.
+        response = self.reset_episode(ResetEpisodeRequest(set_start=True, start=Pose2D(2.2, -1.5, 2.5),
+                                                          set_goal=True, goal=Point(0.0, 0.2, 0.0)))
+        self.assertTrue(response.success, response.message)
+        self.drive(50, v=0.15, w=0.6)
+        self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
 
     def test_6_one_correction_per_scan(self):
         self.start()

@@ -223,7 +223,7 @@ AddScanStatus RbpfMapper::AddScan(const RangeScan& scan, const Pose2d& odom_pose
   if (has_first_scan_ && scan.ranges_meters.size() != beam_count_) {
     return AddScanStatus::kRejectedBeamCountChanged;
   }
-  if (clock_may_restart_) {
+  if (clock_may_restart_) {  // the first scan after LoadState: an input that started anew re-anchors, no reset
     clock_may_restart_ = false;
     if (scan.timestamp_seconds < newest_time_ - options_.backward_time_reset_seconds) {
       last_update_time_ = scan.timestamp_seconds - (newest_time_ - last_update_time_);

@@ -97,6 +97,7 @@ catkin_install_python(PROGRAMS
   scripts/evaluate
   scripts/evaluate_node
   scripts/mapper_probe
+  scripts/mapper_state
   scripts/move_base_server_node
   scripts/policy_navigator_node
   scripts/render_worlds

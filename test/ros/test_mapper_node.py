@@ -5,9 +5,12 @@ and serves dynamic_map, ~reset (which the bridge calls when it loads another wor
 
 import math
 import re
+import shutil
 import subprocess
+import tempfile
 import threading
 import unittest
+from pathlib import Path
 
 import dynamic_reconfigure.client
 import rosgraph
@@ -30,6 +33,11 @@ from rl_slam.srv import GetMapperState, LoadWorld, ResetEpisode, ResetEpisodeReq
 START = ResetEpisodeRequest(set_start=True, start=Pose2D(-2.0, -1.2, 0.0), set_goal=True, goal=Point(2.3, 1.6, 0.0))
 # Topics with a message every step (the map and the posterior come at intervals).
 PER_STEP_TOPICS = ("sim_bridge/episode_status", "sim_bridge/ground_truth", "scan", "mapper/map_correction")
+
+
+def mapper_state(action, path):
+    return subprocess.run(["rosrun", "rl_slam", "mapper_state", action, str(path)], capture_output=True, text=True,
+                          timeout=TIMEOUT)
 
 
 class MapperNodeTest(unittest.TestCase):
@@ -204,6 +212,17 @@ class MapperNodeTest(unittest.TestCase):
         refused = set_state(state=b"not a state")
         self.assertFalse(refused.success)
         self.assertIn("not a saved mapper state", refused.message)
+        # The same through `rosrun rl_slam mapper_state` and a file (nothing moved meanwhile: the same bytes).
+        folder = Path(tempfile.mkdtemp(prefix="mapper_state_"))
+        self.addCleanup(shutil.rmtree, folder, ignore_errors=True)
+        written = mapper_state("save", folder / "map.state")
+        self.assertEqual(written.returncode, 0, written.stderr)
+        self.assertEqual((folder / "map.state").read_bytes(), saved.state)
+        (folder / "junk.state").write_bytes(b"junk")
+        junk = mapper_state("load", folder / "junk.state")
+        self.assertEqual(junk.returncode, 1)
+        self.assertEqual(junk.stderr.strip().splitlines(), [f"mapper_state: mapper/set_state refused "
+                                                            f"{folder / 'junk.state'}: not a saved mapper state"])
 
         self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
         with self.lock:
@@ -214,9 +233,9 @@ class MapperNodeTest(unittest.TestCase):
         with self.lock:
             new_map = self.history["mapper/map_posterior"][-1]
             self.history["mapper/map_posterior"] = []
-        loaded = set_state(state=saved.state)
-        self.assertTrue(loaded.success, loaded.message)
-        self.assertGreater(int(re.search(r"(\d+) scans integrated", loaded.message).group(1)), 50, loaded.message)
+        loaded = mapper_state("load", folder / "map.state")
+        self.assertEqual(loaded.returncode, 0, loaded.stderr)
+        self.assertGreater(int(re.search(r"(\d+) scans integrated", loaded.stdout).group(1)), 50, loaded.stdout)
         self.assertTrue(wait_for(lambda: self.history["mapper/map_posterior"]), "no posterior after the load")
         with self.lock:
             loaded_map = self.history["mapper/map_posterior"][0]

@@ -1,0 +1,79 @@
+"""mapper_state: saves the running mapper's filter to a file, or gives it one back (slam_toolbox's serialize and
+deserialize, for this mapper).
+
+    rosrun rl_slam mapper_state save FILE [--mapper mapper]
+    rosrun rl_slam mapper_state load FILE [--mapper mapper]
+
+`save` writes what mapper_node's ~get_state gives (the whole filter: every particle's map, pose, weights and
+trajectory), atomically; `load` hands a saved file to ~set_state, which keeps the node's parameters and goes on
+mapping in the loaded map (send an initial pose if the robot moved meanwhile). Exits 1 with one line saying why for a
+missing master or mapper, an unreadable file, or a state the mapper refuses.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import rosgraph
+import rospy
+
+from rl_slam.srv import GetMapperState, SetMapperState
+
+SERVICE_WAIT_S = 5.0
+
+
+class MapperStateError(RuntimeError):
+    pass
+
+
+def save(mapper: str, path: Path) -> str:
+    response = _call(f"{mapper}/get_state", GetMapperState)
+    if not response.success:
+        raise MapperStateError(f"{mapper}/get_state failed: {response.message}")
+    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(descriptor, "wb") as stream:
+            stream.write(response.state)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return f"{len(response.state):,} bytes written to {path}"
+
+
+def load(mapper: str, path: Path) -> str:
+    state = path.read_bytes()
+    response = _call(f"{mapper}/set_state", SetMapperState, state=state)
+    if not response.success:
+        raise MapperStateError(f"{mapper}/set_state refused {path}: {response.message}")
+    return f"{path}: {response.message}"
+
+
+def _call(name: str, kind, **request):
+    try:
+        rospy.wait_for_service(name, timeout=SERVICE_WAIT_S)
+        return rospy.ServiceProxy(name, kind)(**request)
+    except rospy.ROSException as exc:  # no such service, or the call failed
+        raise MapperStateError(f"{name}: {exc}") from None
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("action", choices=("save", "load"))
+    parser.add_argument("file", type=Path)
+    parser.add_argument("--mapper", default="mapper", help="the mapper's node name")
+    args = parser.parse_args(rospy.myargv()[1:])
+    if not rosgraph.is_master_online():
+        print(f"mapper_state: no ROS master at {rosgraph.get_master_uri()}", file=sys.stderr)
+        return 1
+    rospy.init_node("mapper_state", anonymous=True, disable_signals=True)
+    try:
+        print("mapper_state: " + (save if args.action == "save" else load)(args.mapper, args.file))
+    except (MapperStateError, OSError) as exc:
+        print(f"mapper_state: {exc}", file=sys.stderr)
+        return 1
+    return 0

@@ -5,14 +5,14 @@ from __future__ import annotations
 import copy
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 import torch
 from torch import nn
+
+from rl_slam.atomic_file import write_atomically
 
 from .networks import Actor, Critic
 from .noise import OrnsteinUhlenbeckNoise
@@ -301,17 +301,7 @@ def checkpoint_policy(state: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def save_atomically(obj: Any, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(descriptor, "wb") as stream:
-            torch.save(obj, stream)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    write_atomically(path, lambda stream: torch.save(obj, stream))
 
 
 def load_checkpoint(path: Union[str, Path]) -> Dict[str, Any]:

@@ -13,14 +13,13 @@ missing master or mapper, an unreadable file, or a state the mapper refuses.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import rosgraph
 import rospy
 
+from rl_slam.atomic_file import write_atomically
 from rl_slam.srv import GetMapperState, SetMapperState
 
 SERVICE_WAIT_S = 5.0
@@ -34,14 +33,7 @@ def save(mapper: str, path: Path) -> str:
     response = _call(f"{mapper}/get_state", GetMapperState)
     if not response.success:
         raise MapperStateError(f"{mapper}/get_state failed: {response.message}")
-    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(descriptor, "wb") as stream:
-            stream.write(response.state)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    write_atomically(path, lambda stream: stream.write(response.state))
     return f"{len(response.state):,} bytes written to {path}"
 
 

@@ -1,4 +1,6 @@
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -99,6 +101,13 @@ def test_simulated_time_only_moves_forward(box_room, make_sim):
     sim.teleport((-1.5, 0.0, 1.0))
     stamps.append(sim.time_ns)
     assert np.diff(stamps).tolist() == [100_000_000] * 5
+
+
+def test_importing_the_simulator_prints_nothing_and_leaves_stderr_working():
+    """pybullet prints its build time to stderr when imported, into every node's and command's output."""
+    imported = subprocess.run([sys.executable, "-c", "import sys, rl_slam.sim.simulator; sys.stderr.write('then this')"],
+                              capture_output=True, text=True, timeout=60)
+    assert (imported.returncode, imported.stdout, imported.stderr) == (0, "", "then this")
 
 
 def test_simulators_connect_and_close_without_printing(box_room, capfd):

@@ -8,31 +8,18 @@ and adds nothing a planar navigation policy can use.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-import pybullet
-from pybullet_utils import bullet_client
 
+from .bullet import DirectClient, pybullet
 from .lidar import AGENT_LIDAR, MAPPER_LIDAR, Lidar, LidarParams
 from .odometry import OdometryNoise, Pose2D, WheelOdometry, wrap_angle
 from .robot import RobotModel
 from .world import World
 
 DEFAULT_LIDARS: Mapping[str, LidarParams] = {"agent": AGENT_LIDAR, "mapper": MAPPER_LIDAR}
-
-
-class _DirectClient(bullet_client.BulletClient):
-    """A headless BulletClient connected without an `options` string: BulletClient always passes one (empty by
-    default), and pybullet prints its parsed arguments ("argv[0]=") to stdout at every such connection, into the
-    output of every node and command that makes a simulator."""
-
-    def __init__(self) -> None:  # BulletClient.__init__ would pass the options string: set its fields here
-        self._shapes = {}
-        self._pid = os.getpid()
-        self._client = pybullet.connect(pybullet.DIRECT)
 
 
 @dataclass(frozen=True)
@@ -60,7 +47,7 @@ class Simulator:
         self._period_ns = int(round(control_period * 1e9))
         self.time_ns = 0
         self._rng = np.random.default_rng(seed)
-        self._client = _DirectClient()
+        self._client = DirectClient()
         self._client.setPhysicsEngineParameter(deterministicOverlappingPairs=1)
         body_shape = self._client.createCollisionShape(
             pybullet.GEOM_BOX, halfExtents=[robot.length / 2.0, robot.width / 2.0, robot.height / 2.0])

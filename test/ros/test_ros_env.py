@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """RosNavEnv through the ROS stack passes gymnasium's environment checker (seeded steps compared without their
-info), an episode driven through it ends the way the bridge says, with the reward server's reward, and it starts
-even when the first messages are lost."""
+info), an episode driven through it ends the way the bridge says, with the reward server's reward, it starts
+even when the first messages are lost, and its checkpoints find a mapper that comes after them."""
 
 import unittest
 import warnings
@@ -14,6 +14,7 @@ from gymnasium.utils import env_checker
 
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.sim.navigation import Outcome
+from rl_slam.srv import GetMapperState, GetMapperStateResponse, SetMapperState, SetMapperStateResponse
 
 
 class RosEnvTest(unittest.TestCase):
@@ -75,6 +76,27 @@ class RosEnvTest(unittest.TestCase):
             self.assertEqual(env.statuses_lost, 3)
             observation, _ = env.reset(seed=7)
             self.assertTrue(env.observation_space.contains(observation))
+        finally:
+            env.close()
+
+    def test_4_a_mapper_that_comes_later_is_found(self):
+        env = RosNavEnv(mapper="late_mapper")
+        try:
+            self.assertIsNone(env.save_state())  # no such mapper yet: the checkpoint keeps no map
+            with self.assertRaisesRegex(RuntimeError, "no late_mapper/set_state service"):
+                env.load_state(b"saved")
+            given = []
+            services = [rospy.Service("late_mapper/get_state", GetMapperState,
+                                      lambda _: GetMapperStateResponse(True, "", b"its map")),
+                        rospy.Service("late_mapper/set_state", SetMapperState,
+                                      lambda request: given.append(request.state) or SetMapperStateResponse(True, ""))]
+            try:
+                self.assertEqual(env.save_state(), b"its map")
+                env.load_state(b"saved")
+                self.assertEqual(given, [b"saved"])
+            finally:
+                for service in services:
+                    service.shutdown()
         finally:
             env.close()
 

@@ -30,7 +30,10 @@ STARTUP_TIMEOUT_S = 90.0
 STARTUP_RETRY_S = 1.0
 """Reset again after this long without the probe step's messages."""
 MAPPER_SERVICE_WAIT_S = 5.0
-"""How long save_state and load_state look for the mapper's services (a stack may run another mapper)."""
+"""How long save_state and load_state first wait for the mapper's services (a stack may run another mapper)."""
+MAPPER_SERVICE_CHECK_S = 0.1
+"""After that, one look per call: a stack without them loses no time per checkpoint, a mapper started later is
+still found."""
 
 
 class RosNavEnv(gymnasium.Env):
@@ -42,6 +45,7 @@ class RosNavEnv(gymnasium.Env):
         self.timeout = timeout
         self._mapper = mapper
         self._mapper_services: Optional[Dict[str, rospy.ServiceProxy]] = None
+        self._mapper_missed = False
         self.action_scale = np.array([max_linear_speed, max_angular_speed])
         self.lidar = AGENT_LIDAR
         high = np.concatenate([np.full(40, self.lidar.max_range), [10.0, math.pi], self.action_scale])
@@ -186,16 +190,20 @@ class RosNavEnv(gymnasium.Env):
     def _mapper_state_services(self) -> Optional[Dict[str, rospy.ServiceProxy]]:
         if self._mapper_services is None:
             names = {"get": f"{self._mapper}/get_state", "set": f"{self._mapper}/set_state"}
+            wait = MAPPER_SERVICE_CHECK_S if self._mapper_missed else MAPPER_SERVICE_WAIT_S
             try:
                 for name in names.values():
-                    rospy.wait_for_service(name, timeout=MAPPER_SERVICE_WAIT_S)
+                    rospy.wait_for_service(name, timeout=wait)
             except rospy.ROSException:
-                rospy.logwarn("RosNavEnv: no %s services: checkpoints keep no map", self._mapper)
-                self._mapper_services = {}
-            else:
-                self._mapper_services = {"get": rospy.ServiceProxy(names["get"], GetMapperState),
-                                         "set": rospy.ServiceProxy(names["set"], SetMapperState)}
-        return self._mapper_services or None
+                if not self._mapper_missed:
+                    rospy.logwarn("RosNavEnv: no %s services yet: checkpoints keep no map", self._mapper)
+                self._mapper_missed = True
+                return None
+            self._mapper_services = {"get": rospy.ServiceProxy(names["get"], GetMapperState),
+                                     "set": rospy.ServiceProxy(names["set"], SetMapperState)}
+            if self._mapper_missed:
+                rospy.loginfo("RosNavEnv: %s services found: checkpoints keep its map", self._mapper)
+        return self._mapper_services
 
     def close(self) -> None:
         for subscriber in self._subscribers:

@@ -173,6 +173,7 @@ class MapperNodeTest(unittest.TestCase):
     def test_5_bad_initial_poses_are_ignored(self):
         publisher = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=2)
         self.assertTrue(wait_for(lambda: publisher.get_num_connections() > 0))  # the mapper
+        self.start()  # a known pose, whatever the tests before did: 0.8 m from the bottom wall
         in_odom = PoseWithCovarianceStamped()
         in_odom.header.frame_id = "odom"
         in_odom.pose.pose.position.x, in_odom.pose.pose.orientation.w = 1.5, 1.0
@@ -184,10 +185,10 @@ class MapperNodeTest(unittest.TestCase):
             self.drive(10, v=0.1, w=0.5)
             self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
         # A good pose sent after them on the same connection is taken, so they arrived and were ignored, not lost:
-        # 0.5 m beside the robot (standing, so that no scan is integrated there; the filter's particles spread
-        # around the pose given), then back on it.
+        # 1 m further along the bottom wall (+x), where the scan fits that wall as well: the matcher, which pulls a
+        # pose to where its scan fits, has nothing to pull it back along the wall with; then back on the robot.
         truth = self.get("sim_bridge/ground_truth")
-        for offset, taken in ((0.5, lambda error: error > 0.3), (0.0, lambda error: error < 0.1)):
+        for offset, taken in ((1.0, lambda error: error > 0.5), (0.0, lambda error: error < 0.1)):
             good = PoseWithCovarianceStamped()
             good.header.frame_id = "map"
             good.pose.pose.position.x = truth.pose.pose.position.x + offset

@@ -34,7 +34,8 @@ void rl_slam_mapper_reset(rl_slam_mapper* mapper);
 
 /* The filter (core::RbpfMapper::SaveState) and the posterior change filter's reference: rl_slam_mapper_save_state
  * takes them and returns their size in bytes (0 on an internal error), rl_slam_mapper_copy_state then writes them.
- * rl_slam_mapper_load_state returns 0, or -1 with the reason in `error` and nothing changed. */
+ * rl_slam_mapper_load_state takes those, or the filter alone (mapper_node's ~get_state; the posterior change filter
+ * then starts anew), and returns 0, or -1 with the reason in `error` and nothing changed. */
 size_t rl_slam_mapper_save_state(rl_slam_mapper* mapper);
 void rl_slam_mapper_copy_state(const rl_slam_mapper* mapper, char* bytes, size_t capacity);
 int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t size, char* error,

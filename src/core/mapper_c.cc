@@ -108,11 +108,16 @@ int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t 
                               size_t error_size) {
   try {
     const std::string state(bytes, size);
-    core::ByteReader in(state);
-    const std::string core_state = in.GetString();
-    core::PosteriorChangeFilter posterior_filter;
-    posterior_filter.Load(&in);
-    if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
+    std::string core_state;
+    core::PosteriorChangeFilter posterior_filter;  // none in mapper_node's state: the next posterior passes
+    if (core::RbpfMapper::IsSavedState(state)) {
+      core_state = state;  // the filter alone, as mapper_node's ~get_state gives it
+    } else {
+      core::ByteReader in(state);
+      core_state = in.GetString();
+      posterior_filter.Load(&in);
+      if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
+    }
     mapper->mapper.LoadState(core_state);
     mapper->posterior_filter = std::move(posterior_filter);
   } catch (const std::exception& e) {

@@ -408,10 +408,13 @@ std::string RbpfMapper::SaveState() const {
   return bytes;
 }
 
+bool RbpfMapper::IsSavedState(const std::string& bytes) {
+  return bytes.size() >= sizeof(kStateMagic) && std::memcmp(bytes.data(), kStateMagic, sizeof(kStateMagic)) == 0;
+}
+
 void RbpfMapper::LoadState(const std::string& state) {
   uint64_t checksum = 0;
-  if (state.size() < sizeof(kStateMagic) + sizeof(checksum) ||
-      std::memcmp(state.data(), kStateMagic, sizeof(kStateMagic)) != 0) {
+  if (state.size() < sizeof(kStateMagic) + sizeof(checksum) || !IsSavedState(state)) {
     throw std::runtime_error("not a saved mapper state");
   }
   std::memcpy(&checksum, state.data() + state.size() - sizeof(checksum), sizeof(checksum));

@@ -388,6 +388,11 @@ TEST(RbpfMapperTest, ForeignOrDamagedStatesAreRefusedAndChangeNothing) {
         wrong_checksum_and_layout}) {
     EXPECT_THROW(mapper.LoadState(damaged), std::runtime_error);
   }
+  // How the mapper's C API tells the filter alone from its own layout: by the first bytes only.
+  EXPECT_TRUE(RbpfMapper::IsSavedState(state));
+  EXPECT_TRUE(RbpfMapper::IsSavedState(flipped));
+  EXPECT_FALSE(RbpfMapper::IsSavedState("not a state at all"));
+  EXPECT_FALSE(RbpfMapper::IsSavedState(std::string()));
   MapperOptions more_particles = TestOptions();
   more_particles.num_particles += 1;
   RbpfMapper other(more_particles);

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, option_names, \
+from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, option_names, \
     status_name
 from rl_slam.env.wander import wander
 from rl_slam.reward.params import RewardParams
@@ -132,6 +132,29 @@ def test_a_saved_live_map_goes_on_in_another_environment_as_it_would_have(env):
         assert resumed.map_source.pose(resumed.simulator) == env.map_source.pose(env.simulator)
     finally:
         resumed.close()
+
+
+def test_mapper_nodes_filter_alone_loads_with_its_posterior_at_once(env):
+    # What a run through ROS checkpoints (mapper_node's ~get_state), here cut from a ROS-free state.
+    drive(env, 200)
+    state = env.map_source.save_state()
+    filter_alone = RbpfMap.filter_state(state)
+    assert filter_alone.startswith(FILTER_STATE_MAGIC)
+    loaded, whole = RbpfMap(seed=7), RbpfMap(seed=7)
+    loaded.load_state(filter_alone)
+    whole.load_state(state)
+    assert loaded.mapper.save_state() != whole.mapper.save_state()  # the change filter's reference: none yet
+    assert (loaded.mapper.scans_integrated, loaded.mapper.best_pose()) == \
+        (whole.mapper.scans_integrated, whole.mapper.best_pose())
+    confidence, cells = whole.mapper.changed_posterior(0.0, -1.0)  # thresholds that pass any posterior
+    assert loaded.confidence() == confidence > 0.5
+    np.testing.assert_array_equal(loaded.occupied_cells(), cells)
+    with pytest.raises(MapperLibraryError, match="not a saved RbpfMap state"):
+        RbpfMap.filter_state(filter_alone)
+    before = loaded.mapper.save_state()
+    with pytest.raises(MapperLibraryError, match="damaged"):
+        loaded.load_state(filter_alone[:-1])
+    assert loaded.mapper.save_state() == before
 
 
 def test_foreign_or_damaged_map_states_are_refused_and_change_nothing(env):

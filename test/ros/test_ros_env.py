@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """RosNavEnv through the ROS stack passes gymnasium's environment checker (seeded steps compared without their
 info), an episode driven through it ends the way the bridge says, with the reward server's reward, it starts
-even when the first messages are lost, and its checkpoints find a mapper that comes after them."""
+even when the first messages are lost, its checkpoints find a mapper that comes after them, and it hands the
+mapper a ROS-free run's map."""
 
 import unittest
 import warnings
@@ -12,7 +13,12 @@ import rospy
 import rostest
 from gymnasium.utils import env_checker
 
+from rl_slam.env.nav_env import NavEnv
+from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, RbpfMap
+from rl_slam.env.wander import wander
 from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.reward.params import RewardParams
+from rl_slam.sim.world import load_world
 from rl_slam.sim.navigation import Outcome
 from rl_slam.srv import GetMapperState, GetMapperStateResponse, SetMapperState, SetMapperStateResponse
 
@@ -81,10 +87,11 @@ class RosEnvTest(unittest.TestCase):
 
     def test_4_a_mapper_that_comes_later_is_found(self):
         env = RosNavEnv(mapper="late_mapper")
+        saved = FILTER_STATE_MAGIC + b"a filter"
         try:
             self.assertIsNone(env.save_state())  # no such mapper yet: the checkpoint keeps no map
             with self.assertRaisesRegex(RuntimeError, "no late_mapper/set_state service"):
-                env.load_state(b"saved")
+                env.load_state(saved)
             given = []
             services = [rospy.Service("late_mapper/get_state", GetMapperState,
                                       lambda _: GetMapperStateResponse(True, "", b"its map")),
@@ -92,13 +99,29 @@ class RosEnvTest(unittest.TestCase):
                                       lambda request: given.append(request.state) or SetMapperStateResponse(True, ""))]
             try:
                 self.assertEqual(env.save_state(), b"its map")
-                env.load_state(b"saved")
-                self.assertEqual(given, [b"saved"])
+                env.load_state(saved)
+                self.assertEqual(given, [saved])
             finally:
                 for service in services:
                     service.shutdown()
         finally:
             env.close()
+
+    def test_5_a_ros_free_runs_map_goes_to_the_mapper(self):
+        # A ROS-free run's checkpoint (NavEnv.save_state: RbpfMap's filter, its change filter and posterior) resumed
+        # through ROS: the filter goes to mapper_node (10 particles, as ros_env.test starts it), which keeps it.
+        ros_free = NavEnv(load_world("Env-1"), reward=RewardParams(shaped=True), map_source=RbpfMap(particles=10),
+                          seed=0)
+        try:
+            list(wander(ros_free, 50, 0))
+            state = ros_free.save_state()
+        finally:
+            ros_free.close()
+        self.assertFalse(state.startswith(FILTER_STATE_MAGIC))
+        self.env.load_state(state)
+        self.assertEqual(self.env.save_state(), RbpfMap.filter_state(state))  # no scan since: the same filter
+        with self.assertRaisesRegex(RuntimeError, "not a mapper's state"):
+            self.env.load_state(b"junk")
 
 
 if __name__ == "__main__":

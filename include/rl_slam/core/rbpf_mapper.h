@@ -113,6 +113,8 @@ class RbpfMapper {
   // options, std::runtime_error if the bytes are not such a state or are damaged; after a throw the filter is as
   // it was.
   void LoadState(const std::string& state);
+  // True if the bytes begin as SaveState's do (whether whole and undamaged, only LoadState can tell).
+  static bool IsSavedState(const std::string& bytes);
 
   const GridMap& BestMap() const;
   Pose2d BestPose() const;

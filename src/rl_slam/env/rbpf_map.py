@@ -36,6 +36,9 @@ POSTERIOR_THRESHOLDS = {"posterior_update_threshold": 0.25, "occupied_change_thr
 NODE_ONLY_OPTIONS = ("base_frame", "odom_frame", "map_frame", "map_update_interval", "transform_tolerance",
                      "throttle_scans")
 
+FILTER_STATE_MAGIC = b"RLSRBPF\0"
+"""The first bytes of core::RbpfMapper::SaveState's output: the filter alone, as mapper_node's ~get_state gives it."""
+
 _log = logging.getLogger(__name__)
 _library: Optional[ctypes.CDLL] = None
 
@@ -140,7 +143,8 @@ class RbpfMapper:
         self._lib.rl_slam_mapper_reset(self._handle)
 
     def save_state(self) -> bytes:
-        """The whole filter (core::RbpfMapper::SaveState), for load_state in this or another process."""
+        """The whole filter (core::RbpfMapper::SaveState) and the posterior change filter's reference, for
+        load_state in this or another process."""
         size = self._lib.rl_slam_mapper_save_state(self._handle)
         if size == 0:
             raise MapperLibraryError("the mapper failed to save its state")
@@ -149,7 +153,8 @@ class RbpfMapper:
         return buffer.raw
 
     def load_state(self, state: bytes) -> None:
-        """Replaces the filter by a saved one. Raises MapperLibraryError, changing nothing, for bytes that are not
+        """Replaces the filter by one save_state gave, or by a filter alone (mapper_node's ~get_state; the change
+        filter then passes the next posterior). Raises MapperLibraryError, changing nothing, for bytes that are not
         a mapper's state, are damaged, or come from a filter with other particle, grid or range options."""
         error = ctypes.create_string_buffer(512)
         if self._lib.rl_slam_mapper_load_state(self._handle, state, len(state), error, len(error)) != 0:
@@ -259,7 +264,15 @@ class RbpfMap(MapSource):
         return stream.getvalue()
 
     def load_state(self, state: bytes) -> None:
-        """Raises MapperLibraryError, changing nothing, for a state that is not RbpfMap's or does not fit it."""
+        """Takes what save_state gave, or mapper_node's filter (~get_state: the checkpoint of a run through ROS,
+        `mapper_state save`), whose posterior is then taken at once. Raises MapperLibraryError, changing nothing,
+        for a state that is neither or does not fit this mapper."""
+        if state.startswith(FILTER_STATE_MAGIC):
+            self.mapper.load_state(state)
+            posterior = self.mapper.changed_posterior(self._confidence_threshold, self._occupied_change_threshold)
+            if posterior is not None:
+                self._confidence, self._cells = posterior
+            return
         try:
             with np.load(io.BytesIO(state), allow_pickle=False) as saved:
                 mapper, cells = saved["mapper"].tobytes(), saved["cells"].reshape(-1, 2)
@@ -270,6 +283,21 @@ class RbpfMap(MapSource):
             raise MapperLibraryError(f"not a saved RbpfMap state ({type(exc).__name__}: {exc})") from None
         self.mapper.load_state(mapper)
         self._cells, self._confidence, self._map_to_odom = cells, confidence, map_to_odom
+
+    @staticmethod
+    def filter_state(state: bytes) -> bytes:
+        """The filter alone (what mapper_node's ~set_state takes) from what save_state gave. Raises
+        MapperLibraryError for bytes that are not such a state."""
+        try:
+            with np.load(io.BytesIO(state), allow_pickle=False) as saved:
+                mapper = saved["mapper"].tobytes()
+        except Exception as exc:  # numpy raises many types for a damaged archive; all mean the same here
+            raise MapperLibraryError(f"not a saved RbpfMap state ({type(exc).__name__}: {exc})") from None
+        # RbpfMapper.save_state's layout (src/core/mapper_c.cc): the filter's length, the filter, the change filter.
+        length = int.from_bytes(mapper[:8], "little")
+        if len(mapper) < 8 + length:
+            raise MapperLibraryError("not a saved RbpfMap state (its filter is cut short)")
+        return mapper[8:8 + length]
 
     def occupied_cells(self) -> np.ndarray:
         return self._cells

@@ -105,8 +105,8 @@ def test_simulated_time_only_moves_forward(box_room, make_sim):
 
 def test_importing_the_simulator_prints_nothing_and_leaves_stderr_working():
     """pybullet prints its build time to stderr when imported, into every node's and command's output."""
-    imported = subprocess.run([sys.executable, "-c", "import sys, rl_slam.sim.simulator; sys.stderr.write('then this')"],
-                              capture_output=True, text=True, timeout=60)
+    script = "import sys, rl_slam.sim.simulator; sys.stderr.write('then this')"
+    imported = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert (imported.returncode, imported.stdout, imported.stderr) == (0, "", "then this")
 
 

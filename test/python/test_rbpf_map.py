@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, option_names, \
-    status_name
+from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, \
+    option_names, status_name
 from rl_slam.env.wander import wander
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.world import load_world

@@ -18,8 +18,8 @@ from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, RbpfMap
 from rl_slam.env.wander import wander
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
-from rl_slam.sim.world import load_world
 from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.world import load_world
 from rl_slam.srv import GetMapperState, GetMapperStateResponse, SetMapperState, SetMapperStateResponse
 
 

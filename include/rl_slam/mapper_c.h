@@ -40,6 +40,11 @@ size_t rl_slam_mapper_save_state(rl_slam_mapper* mapper);
 void rl_slam_mapper_copy_state(const rl_slam_mapper* mapper, char* bytes, size_t capacity);
 int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t size, char* error,
                               size_t error_size);
+/* Where the filter alone (core::RbpfMapper::SaveState's bytes: what mapper_node's ~get_state gives and ~set_state
+ * takes) lies in a state: returns 1 for a filter alone (offset 0, length size), 2 for rl_slam_mapper_save_state's
+ * (the filter, then the change filter), writing its offset and length, and 0 for other bytes. Whether the filter is
+ * undamaged only loading it tells. */
+int rl_slam_mapper_find_filter(const char* bytes, size_t size, size_t* offset, size_t* length);
 
 /* The best particle's laser pose in the map frame, as (x, y, theta). */
 void rl_slam_mapper_best_pose(const rl_slam_mapper* mapper, double* pose);

@@ -1,9 +1,11 @@
 #include "rl_slam/mapper_c.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,16 @@ void WriteError(const std::string& message, char* error, size_t error_size) {
   const size_t length = std::min(message.size(), error_size - 1);
   std::memcpy(error, message.data(), length);
   error[length] = '\0';
+}
+
+// rl_slam_mapper_find_filter's kinds of state.
+constexpr int kNotAState = 0;
+constexpr int kFilterAlone = 1;
+constexpr int kFilterAndChangeFilter = 2;
+
+bool IsFilter(const char* bytes, size_t size) {
+  constexpr size_t kPrefix = 16;  // IsSavedState looks at the first bytes only
+  return core::RbpfMapper::IsSavedState(std::string(bytes, std::min(size, kPrefix)));
 }
 
 }  // namespace
@@ -107,18 +119,18 @@ void rl_slam_mapper_copy_state(const rl_slam_mapper* mapper, char* bytes, size_t
 int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t size, char* error,
                               size_t error_size) {
   try {
-    const std::string state(bytes, size);
-    std::string core_state;
-    core::PosteriorChangeFilter posterior_filter;  // none in mapper_node's state: the next posterior passes
-    if (core::RbpfMapper::IsSavedState(state)) {
-      core_state = state;  // the filter alone, as mapper_node's ~get_state gives it
-    } else {
-      core::ByteReader in(state);
-      core_state = in.GetString();
+    size_t filter_offset = 0, filter_length = 0;
+    const int kind = rl_slam_mapper_find_filter(bytes, size, &filter_offset, &filter_length);
+    if (kind == kNotAState) throw std::runtime_error("not a saved mapper state");
+    core::PosteriorChangeFilter posterior_filter;  // none in a filter alone: the next posterior passes
+    if (kind == kFilterAndChangeFilter) {
+      const size_t end = filter_offset + filter_length;
+      const std::string rest(bytes + end, size - end);
+      core::ByteReader in(rest);
       posterior_filter.Load(&in);
       if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
     }
-    mapper->mapper.LoadState(core_state);
+    mapper->mapper.LoadState(std::string(bytes + filter_offset, filter_length));
     mapper->posterior_filter = std::move(posterior_filter);
   } catch (const std::exception& e) {
     WriteError(e.what(), error, error_size);
@@ -126,6 +138,26 @@ int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t 
   }
   mapper->occupied.clear();
   return 0;
+}
+
+int rl_slam_mapper_find_filter(const char* bytes, size_t size, size_t* offset, size_t* length) {
+  if (bytes == nullptr) return kNotAState;
+  if (IsFilter(bytes, size)) {
+    *offset = 0;
+    *length = size;
+    return kFilterAlone;
+  }
+  // rl_slam_mapper_save_state's layout: the filter as ByteWriter::PutString writes it (its length first), then
+  // the change filter.
+  uint64_t filter_length = 0;
+  if (size < sizeof(filter_length)) return kNotAState;
+  std::memcpy(&filter_length, bytes, sizeof(filter_length));
+  if (filter_length > size - sizeof(filter_length) || !IsFilter(bytes + sizeof(filter_length), filter_length)) {
+    return kNotAState;
+  }
+  *offset = sizeof(filter_length);
+  *length = filter_length;
+  return kFilterAndChangeFilter;
 }
 
 void rl_slam_mapper_best_pose(const rl_slam_mapper* mapper, double* pose) {

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, MapperLibraryError, RbpfMap, RbpfMapper, load_mapper_config, \
-    option_names, status_name
+from rl_slam.env.rbpf_map import FILTER_ALONE, NOT_A_STATE, MapperLibraryError, RbpfMap, RbpfMapper, find_filter, \
+    load_mapper_config, option_names, status_name
 from rl_slam.env.wander import wander
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.world import load_world
@@ -139,7 +139,7 @@ def test_mapper_nodes_filter_alone_loads_with_its_posterior_at_once(env):
     drive(env, 200)
     state = env.map_source.save_state()
     filter_alone = RbpfMap.filter_state(state)
-    assert filter_alone.startswith(FILTER_STATE_MAGIC)
+    assert find_filter(filter_alone) == (FILTER_ALONE, filter_alone)
     loaded, whole = RbpfMap(seed=7), RbpfMap(seed=7)
     loaded.load_state(filter_alone)
     whole.load_state(state)
@@ -149,12 +149,40 @@ def test_mapper_nodes_filter_alone_loads_with_its_posterior_at_once(env):
     confidence, cells = whole.mapper.changed_posterior(0.0, -1.0)  # thresholds that pass any posterior
     assert loaded.confidence() == confidence > 0.5
     np.testing.assert_array_equal(loaded.occupied_cells(), cells)
-    with pytest.raises(MapperLibraryError, match="not a saved RbpfMap state"):
-        RbpfMap.filter_state(filter_alone)
+    # Every form of the state holds the same filter: no scan since, so saving it again gives the same bytes.
+    assert RbpfMap.filter_state(filter_alone) == RbpfMap.filter_state(loaded.mapper.save_state()) == filter_alone
     before = loaded.mapper.save_state()
     with pytest.raises(MapperLibraryError, match="damaged"):
         loaded.load_state(filter_alone[:-1])
     assert loaded.mapper.save_state() == before
+
+
+def test_a_filter_whose_posterior_fails_is_not_kept(env, monkeypatch):
+    drive(env, 100)
+    filter_alone = RbpfMap.filter_state(env.map_source.save_state())
+    target = RbpfMap(seed=7)
+    before = target.mapper.save_state()
+
+    def fail(*_):
+        raise MapperLibraryError("the mapper failed to build its map posterior")
+
+    monkeypatch.setattr(target.mapper, "changed_posterior", fail)
+    with pytest.raises(MapperLibraryError, match="posterior"):
+        target.load_state(filter_alone)
+    assert target.mapper.save_state() == before and target.confidence() == 0.5
+
+
+def test_only_mapper_states_have_a_filter_in_them(env):
+    drive(env, 50)
+    state = env.map_source.mapper.save_state()  # the filter, then the change filter
+    kind, filter_alone = find_filter(state)
+    assert kind not in (NOT_A_STATE, FILTER_ALONE) and find_filter(filter_alone) == (FILTER_ALONE, filter_alone)
+    length_prefix = len(filter_alone).to_bytes(8, "little")
+    for junk in (b"", b"junk", state[:7], length_prefix + filter_alone[:-1], env.map_source.save_state()):
+        assert find_filter(junk) == (NOT_A_STATE, b"")
+    for junk in (b"", b"junk", state[:7], length_prefix + b"junk"):
+        with pytest.raises(MapperLibraryError, match="not a saved RbpfMap state"):
+            RbpfMap.filter_state(junk)
 
 
 def test_foreign_or_damaged_map_states_are_refused_and_change_nothing(env):

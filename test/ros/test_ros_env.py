@@ -14,7 +14,7 @@ import rostest
 from gymnasium.utils import env_checker
 
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, RbpfMap
+from rl_slam.env.rbpf_map import FILTER_ALONE, RbpfMap, find_filter
 from rl_slam.env.wander import wander
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
@@ -87,7 +87,7 @@ class RosEnvTest(unittest.TestCase):
 
     def test_4_a_mapper_that_comes_later_is_found(self):
         env = RosNavEnv(mapper="late_mapper")
-        saved = FILTER_STATE_MAGIC + b"a filter"
+        saved = RbpfMap.filter_state(RbpfMap(particles=2).save_state())
         try:
             self.assertIsNone(env.save_state())  # no such mapper yet: the checkpoint keeps no map
             with self.assertRaisesRegex(RuntimeError, "no late_mapper/set_state service"):
@@ -117,7 +117,7 @@ class RosEnvTest(unittest.TestCase):
             state = ros_free.save_state()
         finally:
             ros_free.close()
-        self.assertFalse(state.startswith(FILTER_STATE_MAGIC))
+        self.assertNotEqual(find_filter(state)[0], FILTER_ALONE)
         self.env.load_state(state)
         self.assertEqual(self.env.save_state(), RbpfMap.filter_state(state))  # no scan since: the same filter
         with self.assertRaisesRegex(RuntimeError, "not a mapper's state"):

@@ -36,8 +36,8 @@ POSTERIOR_THRESHOLDS = {"posterior_update_threshold": 0.25, "occupied_change_thr
 NODE_ONLY_OPTIONS = ("base_frame", "odom_frame", "map_frame", "map_update_interval", "transform_tolerance",
                      "throttle_scans")
 
-FILTER_STATE_MAGIC = b"RLSRBPF\0"
-"""The first bytes of core::RbpfMapper::SaveState's output: the filter alone, as mapper_node's ~get_state gives it."""
+# rl_slam_mapper_find_filter's kinds of state (include/rl_slam/mapper_c.h).
+NOT_A_STATE, FILTER_ALONE = 0, 1
 
 _log = logging.getLogger(__name__)
 _library: Optional[ctypes.CDLL] = None
@@ -91,6 +91,9 @@ def load_library() -> ctypes.CDLL:
         "rl_slam_mapper_copy_state": (None, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t]),
         "rl_slam_mapper_load_state": (ctypes.c_int, [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_size_t,
                                                      ctypes.c_char_p, ctypes.c_size_t]),
+        "rl_slam_mapper_find_filter": (ctypes.c_int, [ctypes.c_char_p, ctypes.c_size_t,
+                                                      ctypes.POINTER(ctypes.c_size_t),
+                                                      ctypes.POINTER(ctypes.c_size_t)]),
     }
     for name, (restype, argtypes) in signatures.items():
         function = getattr(library, name)
@@ -111,6 +114,17 @@ def option_names() -> List[str]:
 
 def status_name(status: int) -> str:
     return load_library().rl_slam_mapper_status_name(status).decode()
+
+
+def find_filter(state: bytes) -> Tuple[int, bytes]:
+    """(FILTER_ALONE, state) for a filter alone (core::RbpfMapper::SaveState's bytes: what mapper_node's
+    ~get_state gives and ~set_state takes), (another kind, the filter) for RbpfMapper.save_state's, (NOT_A_STATE,
+    b"") for other bytes. Whether the filter is undamaged only loading it tells."""
+    offset, length = ctypes.c_size_t(), ctypes.c_size_t()
+    kind = load_library().rl_slam_mapper_find_filter(state, len(state), ctypes.byref(offset), ctypes.byref(length))
+    if kind == NOT_A_STATE:
+        return kind, b""
+    return kind, state if kind == FILTER_ALONE else state[offset.value:offset.value + length.value]
 
 
 class RbpfMapper:
@@ -267,12 +281,35 @@ class RbpfMap(MapSource):
         """Takes what save_state gave, or mapper_node's filter (~get_state: the checkpoint of a run through ROS,
         `mapper_state save`), whose posterior is then taken at once. Raises MapperLibraryError, changing nothing,
         for a state that is neither or does not fit this mapper."""
-        if state.startswith(FILTER_STATE_MAGIC):
+        if find_filter(state)[0] == FILTER_ALONE:
+            previous = self.mapper.save_state()
             self.mapper.load_state(state)
-            posterior = self.mapper.changed_posterior(self._confidence_threshold, self._occupied_change_threshold)
+            try:
+                posterior = self.mapper.changed_posterior(self._confidence_threshold, self._occupied_change_threshold)
+            except MapperLibraryError:
+                self.mapper.load_state(previous)
+                raise
             if posterior is not None:
                 self._confidence, self._cells = posterior
             return
+        mapper, cells, confidence, map_to_odom = self._read(state)
+        self.mapper.load_state(mapper)
+        self._cells, self._confidence, self._map_to_odom = cells, confidence, map_to_odom
+
+    @classmethod
+    def filter_state(cls, state: bytes) -> bytes:
+        """The filter alone (what mapper_node's ~set_state takes) in what save_state gave, in RbpfMapper.save_state's
+        bytes, or in a filter alone (itself). Raises MapperLibraryError for bytes that are none of these."""
+        kind, filter_alone = find_filter(state)
+        if kind == NOT_A_STATE:
+            kind, filter_alone = find_filter(cls._read(state)[0])
+            if kind == NOT_A_STATE:
+                raise MapperLibraryError("not a saved RbpfMap state (no filter in it)")
+        return filter_alone
+
+    @staticmethod
+    def _read(state: bytes) -> Tuple[bytes, np.ndarray, float, Pose2D]:
+        """What save_state wrote: the mapper's state, the posterior's cells and P, and map_to_odom."""
         try:
             with np.load(io.BytesIO(state), allow_pickle=False) as saved:
                 mapper, cells = saved["mapper"].tobytes(), saved["cells"].reshape(-1, 2)
@@ -281,23 +318,7 @@ class RbpfMap(MapSource):
                 raise ValueError(f"map_to_odom of {len(map_to_odom)} values")
         except Exception as exc:  # numpy raises many types for a damaged archive; all mean the same here
             raise MapperLibraryError(f"not a saved RbpfMap state ({type(exc).__name__}: {exc})") from None
-        self.mapper.load_state(mapper)
-        self._cells, self._confidence, self._map_to_odom = cells, confidence, map_to_odom
-
-    @staticmethod
-    def filter_state(state: bytes) -> bytes:
-        """The filter alone (what mapper_node's ~set_state takes) from what save_state gave. Raises
-        MapperLibraryError for bytes that are not such a state."""
-        try:
-            with np.load(io.BytesIO(state), allow_pickle=False) as saved:
-                mapper = saved["mapper"].tobytes()
-        except Exception as exc:  # numpy raises many types for a damaged archive; all mean the same here
-            raise MapperLibraryError(f"not a saved RbpfMap state ({type(exc).__name__}: {exc})") from None
-        # RbpfMapper.save_state's layout (src/core/mapper_c.cc): the filter's length, the filter, the change filter.
-        length = int.from_bytes(mapper[:8], "little")
-        if len(mapper) < 8 + length:
-            raise MapperLibraryError("not a saved RbpfMap state (its filter is cut short)")
-        return mapper[8:8 + length]
+        return mapper, cells, confidence, map_to_odom
 
     def occupied_cells(self) -> np.ndarray:
         return self._cells

@@ -18,7 +18,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 from rl_slam.env.nav_env import goal_polar
-from rl_slam.env.rbpf_map import FILTER_STATE_MAGIC, MapperLibraryError, RbpfMap
+from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.msg import EpisodeStatus, RewardTerms
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
@@ -178,11 +178,10 @@ class RosNavEnv(gymnasium.Env):
     def load_state(self, state: bytes) -> None:
         """Hands a filter save_state gave to mapper_node (its ~set_state), or the filter of a ROS-free run's RbpfMap
         state (NavEnv.save_state). Raises RuntimeError if the mapper refuses it or is not there."""
-        if not state.startswith(FILTER_STATE_MAGIC):
-            try:
-                state = RbpfMap.filter_state(state)
-            except MapperLibraryError as exc:
-                raise RuntimeError(f"not a mapper's state: {exc}") from None
+        try:
+            state = RbpfMap.filter_state(state)
+        except MapperLibraryError as exc:
+            raise RuntimeError(f"not a mapper's state: {exc}") from None
         services = self._mapper_state_services()
         if services is None:
             raise RuntimeError(f"no {self._mapper}/set_state service to give the map to")

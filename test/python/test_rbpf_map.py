@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from rl_slam.env.nav_env import NavEnv
-from rl_slam.env.rbpf_map import FILTER_ALONE, NOT_A_STATE, MapperLibraryError, RbpfMap, RbpfMapper, find_filter, \
-    load_mapper_config, option_names, status_name
+from rl_slam.env.rbpf_map import FILTER_ALONE, FILTER_AND_CHANGE_FILTER, NOT_A_STATE, MapperLibraryError, RbpfMap, \
+    RbpfMapper, find_filter, load_mapper_config, option_names, status_name
 from rl_slam.env.wander import wander
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.world import load_world
@@ -176,7 +176,7 @@ def test_only_mapper_states_have_a_filter_in_them(env):
     drive(env, 50)
     state = env.map_source.mapper.save_state()  # the filter, then the change filter
     kind, filter_alone = find_filter(state)
-    assert kind not in (NOT_A_STATE, FILTER_ALONE) and find_filter(filter_alone) == (FILTER_ALONE, filter_alone)
+    assert kind == FILTER_AND_CHANGE_FILTER and find_filter(filter_alone) == (FILTER_ALONE, filter_alone)
     length_prefix = len(filter_alone).to_bytes(8, "little")
     for junk in (b"", b"junk", state[:7], length_prefix + filter_alone[:-1], env.map_source.save_state()):
         assert find_filter(junk) == (NOT_A_STATE, b"")

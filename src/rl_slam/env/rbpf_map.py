@@ -37,7 +37,7 @@ NODE_ONLY_OPTIONS = ("base_frame", "odom_frame", "map_frame", "map_update_interv
                      "throttle_scans")
 
 # rl_slam_mapper_find_filter's kinds of state (include/rl_slam/mapper_c.h).
-NOT_A_STATE, FILTER_ALONE = 0, 1
+NOT_A_STATE, FILTER_ALONE, FILTER_AND_CHANGE_FILTER = 0, 1, 2
 
 _log = logging.getLogger(__name__)
 _library: Optional[ctypes.CDLL] = None
@@ -118,8 +118,8 @@ def status_name(status: int) -> str:
 
 def find_filter(state: bytes) -> Tuple[int, bytes]:
     """(FILTER_ALONE, state) for a filter alone (core::RbpfMapper::SaveState's bytes: what mapper_node's
-    ~get_state gives and ~set_state takes), (another kind, the filter) for RbpfMapper.save_state's, (NOT_A_STATE,
-    b"") for other bytes. Whether the filter is undamaged only loading it tells."""
+    ~get_state gives and ~set_state takes), (FILTER_AND_CHANGE_FILTER, the filter) for RbpfMapper.save_state's,
+    (NOT_A_STATE, b"") for other bytes. Whether the filter is undamaged only loading it tells."""
     offset, length = ctypes.c_size_t(), ctypes.c_size_t()
     kind = load_library().rl_slam_mapper_find_filter(state, len(state), ctypes.byref(offset), ctypes.byref(length))
     if kind == NOT_A_STATE:

@@ -13,7 +13,6 @@ import unittest
 from pathlib import Path
 
 import dynamic_reconfigure.client
-import rosgraph
 import rospy
 import rostest
 import tf2_ros
@@ -279,21 +278,16 @@ class MapperNodeTest(unittest.TestCase):
     def test_7_mapper_probe_scores_the_running_filter(self):
         probe = subprocess.Popen(["rosrun", "rl_slam", "mapper_probe", "--duration", str(TIMEOUT)],
                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        master = rosgraph.Master(rospy.get_name())
-
-        def probe_subscribed():
-            subscribers = {topic: nodes for topic, nodes in master.getSystemState()[1]}
-            return all(any(node.startswith("/mapper_probe") for node in subscribers.get(topic, []))
-                       for topic in ("/sim_bridge/ground_truth", "/odom", "/mapper/map_correction"))
-
-        self.assertTrue(wait_for(probe_subscribed), "mapper_probe never subscribed")
+        listening = probe.stdout.readline()  # once connected to all three topics: no step is lost from here on
+        if listening.strip() != "mapper_probe: listening":
+            self.fail(listening + probe.communicate(timeout=TIMEOUT)[0])
         self.start()
         self.drive(100)
         output, _ = probe.communicate(timeout=TIMEOUT)  # it ends 5 s after the last correction
         self.assertEqual(probe.returncode, 0, output)
         steps = int(re.search(r"(\d+) steps in", output).group(1))
         filter_median = float(re.search(r"filter ([\d.]+) /", output).group(1))
-        self.assertGreaterEqual(steps, 50, output)  # its first messages may be lost while its subscribers connect
+        self.assertGreaterEqual(steps, 100, output)
         self.assertLess(filter_median, 0.1, output)
 
     def test_8_loading_a_world_starts_a_new_map(self):

@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """train.launch through ROS with a tiny budget: it writes its CSV, checkpoint, actor, plots and summary, a second run
 with resume:=true continues the first (the mapper's filter included), and with repeatable:=true another run of the same seed repeats the first,
-rewards included, all at a speed cap given to the launch; a corrupt checkpoint or a bad parameter ends the launch
-with a clear error."""
+rewards included, all at a speed cap given to the launch; a ROS-free run's checkpoint goes on through ROS and back;
+a corrupt checkpoint or a bad parameter ends the launch with a clear error."""
 
+import contextlib
 import csv
+import io
 import json
 import re
 import shutil
@@ -12,10 +14,13 @@ import tempfile
 import unittest
 from pathlib import Path
 
+import rospkg
 import rostest
 import torch
 
 from own_master import roslaunch  # test/ros/own_master.py
+from rl_slam.env.rbpf_map import RbpfMap
+from rl_slam.eval import training_run
 
 TIMING_COLUMNS = ("wall_time_s", "steps_per_s")
 
@@ -111,6 +116,49 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(len(resumed), 5)
         self.assertEqual(resumed[:3], first_rows)
         self.assertEqual(json.loads((output_dir / "summary.json").read_text())["episodes"], 5)
+
+    def test_a_ros_free_run_goes_on_through_ros_and_back(self):
+        # The same agent (train.launch's config and speed cap) trained ROS-free on RbpfMap, resumed by train.launch
+        # (the filter goes to mapper_node), then resumed ROS-free again (mapper_node's filter goes to RbpfMap).
+        output_dir = self.output_dir()
+        config = Path(rospkg.RosPack().get_path("rl_slam")) / "config" / "ddpg_td3.yaml"
+
+        def ros_free(steps, resume):
+            log = io.StringIO()
+            with contextlib.redirect_stdout(log):
+                status = training_run.main(["--out", str(output_dir), "--steps", str(steps), "--seed", "2",
+                                            "--config", str(config), "--ddpg", "max_linear_speed=0.3",
+                                            "--eval-episodes", "1"] + (["--resume"] if resume else []))
+            self.assertEqual(status, 0, log.getvalue()[-3000:])
+            return log.getvalue()
+
+        def scans_in_checkpoint():
+            live_map = RbpfMap()
+            try:
+                live_map.load_state(torch.load(output_dir / "checkpoint.pt", weights_only=True)["environment"]
+                                    .numpy().tobytes())
+                return live_map.mapper.scans_integrated
+            finally:
+                live_map.close()
+
+        ros_free(150, resume=False)
+        ros_free_rows, ros_free_scans = rows(output_dir), scans_in_checkpoint()
+        through_ros = train(output_dir, len(ros_free_rows) + 2, resume=True)
+        self.assertIn("resumed from", through_ros.stdout, through_ros.stdout[-3000:])
+        loaded = re.search(r"mapper_node: state loaded: (\d+) scans integrated", through_ros.stdout)
+        self.assertIsNotNone(loaded, through_ros.stdout[-3000:])
+        self.assertEqual(int(loaded.group(1)), ros_free_scans)
+        ros_rows = rows(output_dir)
+        self.assertEqual(len(ros_rows), len(ros_free_rows) + 2)
+        self.assertEqual(ros_rows[:len(ros_free_rows)], ros_free_rows)
+        ros_scans = scans_in_checkpoint()  # mapper_node's filter alone now
+        self.assertGreater(ros_scans, ros_free_scans)
+
+        back = ros_free(int(ros_rows[-1]["env_steps"]) + 50, resume=True)
+        self.assertIn("resumed from", back)
+        self.assertNotIn("not restored", back)
+        self.assertEqual(rows(output_dir)[:len(ros_rows)], ros_rows)
+        self.assertGreater(scans_in_checkpoint(), ros_scans)
 
 
 if __name__ == "__main__":

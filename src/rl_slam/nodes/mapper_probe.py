@@ -2,7 +2,8 @@
 
     rosrun rl_slam mapper_probe [--duration 240]
 
-Attaches to a running stack with the simulator bridge and the mapper (train.launch, sim.launch mapper:=true) and,
+Attaches to a running stack with the simulator bridge and the mapper (train.launch, sim.launch mapper:=true),
+prints `mapper_probe: listening` once connected to all three topics, and,
 until --duration seconds passed or the stack has been silent for 5 s, compares at every step the filter's pose
 (mapper/map_correction composed with odom, what the reward server uses) with sim_bridge/ground_truth, and meters
 the mapper's CPU time. Prints one line: steps, the fraction of scans the filter integrated, the mapper's CPU per
@@ -27,6 +28,8 @@ from rl_slam.process_cpu import process_cpu_seconds
 
 SILENCE_S = 5.0
 """The stack counts as ended after this long without a correction."""
+CONNECT_WAIT_S = 10.0
+"""How long the publishers of its three topics may take to connect."""
 
 
 def main() -> int:
@@ -46,13 +49,24 @@ def main() -> int:
         print(f"mapper_probe: no CPU time of '{args.mapper}' (pid {pid}) in /proc", file=sys.stderr)
         return 1
     log = PoseErrorLog()
-    for topic, add in (("sim_bridge/ground_truth", log.add_truth), ("odom", log.add_odometry)):
-        rospy.Subscriber(topic, Odometry, lambda m, add=add: add(m.header.stamp.to_nsec(), planar_pose(m.pose.pose)),
-                         queue_size=1000)
-    rospy.Subscriber("mapper/map_correction", MapCorrection,
-                     lambda m: log.add_correction(m.header.stamp.to_nsec(),
-                                                  (m.map_to_odom.x, m.map_to_odom.y, m.map_to_odom.theta),
-                                                  m.integrated), queue_size=1000)
+    subscribers = [rospy.Subscriber(topic, Odometry,
+                                    lambda m, add=add: add(m.header.stamp.to_nsec(), planar_pose(m.pose.pose)),
+                                    queue_size=1000)
+                   for topic, add in (("sim_bridge/ground_truth", log.add_truth), ("odom", log.add_odometry))]
+    subscribers.append(rospy.Subscriber("mapper/map_correction", MapCorrection,
+                                        lambda m: log.add_correction(m.header.stamp.to_nsec(),
+                                                                     (m.map_to_odom.x, m.map_to_odom.y,
+                                                                      m.map_to_odom.theta),
+                                                                     m.integrated), queue_size=1000))
+    # Metering starts once every topic is connected: steps published before would go unseen but their CPU counted.
+    deadline = time.monotonic() + CONNECT_WAIT_S
+    while (unconnected := [s.name for s in subscribers if s.get_num_connections() == 0]):
+        if rospy.is_shutdown() or time.monotonic() > deadline:
+            print(f"mapper_probe: no publisher of {', '.join(unconnected)} within {CONNECT_WAIT_S:.0f} s: is a "
+                  f"stack with sim_bridge and the mapper running?", file=sys.stderr)
+            return 1
+        time.sleep(0.05)
+    print("mapper_probe: listening", flush=True)
     began, began_cpu = time.monotonic(), process_cpu_seconds(pid)
     ended, ended_cpu = began, began_cpu
     seen, last_news = 0, began

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rl_slam/core/byte_stream.h"
@@ -39,8 +40,7 @@ constexpr int kFilterAlone = 1;
 constexpr int kFilterAndChangeFilter = 2;
 
 bool IsFilter(const char* bytes, size_t size) {
-  constexpr size_t kPrefix = 16;  // IsSavedState looks at the first bytes only
-  return core::RbpfMapper::IsSavedState(std::string(bytes, std::min(size, kPrefix)));
+  return core::RbpfMapper::IsSavedState(std::string_view(bytes, size));
 }
 
 }  // namespace

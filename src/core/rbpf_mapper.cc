@@ -408,7 +408,7 @@ std::string RbpfMapper::SaveState() const {
   return bytes;
 }
 
-bool RbpfMapper::IsSavedState(const std::string& bytes) {
+bool RbpfMapper::IsSavedState(std::string_view bytes) {
   return bytes.size() >= sizeof(kStateMagic) && std::memcmp(bytes.data(), kStateMagic, sizeof(kStateMagic)) == 0;
 }
 

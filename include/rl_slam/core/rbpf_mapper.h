@@ -6,6 +6,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rl_slam/core/grid_map.h"
@@ -114,7 +115,7 @@ class RbpfMapper {
   // it was.
   void LoadState(const std::string& state);
   // True if the bytes begin as SaveState's do (whether whole and undamaged, only LoadState can tell).
-  static bool IsSavedState(const std::string& bytes);
+  static bool IsSavedState(std::string_view bytes);
 
   const GridMap& BestMap() const;
   Pose2d BestPose() const;

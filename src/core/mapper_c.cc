@@ -22,7 +22,10 @@ struct rl_slam_mapper {
   core::RbpfMapper mapper;
   core::PosteriorChangeFilter posterior_filter;
   std::vector<core::CellCentre> occupied;  // of the last passed posterior
-  std::string saved_state;                 // of the last rl_slam_mapper_save_state
+  // Of the last rl_slam_mapper_save_state, in its parts: rl_slam_mapper_copy_state lays them out in the caller's
+  // buffer, so the filter's bytes are copied once.
+  std::string saved_filter;
+  std::string saved_change_filter;
 };
 
 namespace {
@@ -101,19 +104,30 @@ void rl_slam_mapper_reset(rl_slam_mapper* mapper) {
 
 size_t rl_slam_mapper_save_state(rl_slam_mapper* mapper) {
   try {
-    core::ByteWriter out;
-    out.PutString(mapper->mapper.SaveState());
-    mapper->posterior_filter.Save(&out);
-    mapper->saved_state = out.Release();
-    return mapper->saved_state.size();
+    mapper->saved_filter = mapper->mapper.SaveState();
+    core::ByteWriter change_filter;
+    mapper->posterior_filter.Save(&change_filter);
+    mapper->saved_change_filter = change_filter.Release();
+    return sizeof(uint64_t) + mapper->saved_filter.size() + mapper->saved_change_filter.size();
   } catch (const std::exception&) {
-    mapper->saved_state.clear();
+    mapper->saved_filter.clear();
+    mapper->saved_change_filter.clear();
     return 0;
   }
 }
 
 void rl_slam_mapper_copy_state(const rl_slam_mapper* mapper, char* bytes, size_t capacity) {
-  std::memcpy(bytes, mapper->saved_state.data(), std::min(capacity, mapper->saved_state.size()));
+  // The layout of ByteWriter::PutString(filter) followed by the change filter (rl_slam_mapper_find_filter).
+  const uint64_t filter_length = mapper->saved_filter.size();
+  const std::string_view parts[] = {
+      std::string_view(reinterpret_cast<const char*>(&filter_length), sizeof(filter_length)),
+      mapper->saved_filter, mapper->saved_change_filter};
+  size_t written = 0;
+  for (const std::string_view part : parts) {
+    const size_t length = std::min(capacity - written, part.size());
+    std::memcpy(bytes + written, part.data(), length);
+    written += length;
+  }
 }
 
 int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t size, char* error,
@@ -125,12 +139,11 @@ int rl_slam_mapper_load_state(rl_slam_mapper* mapper, const char* bytes, size_t 
     core::PosteriorChangeFilter posterior_filter;  // none in a filter alone: the next posterior passes
     if (kind == kFilterAndChangeFilter) {
       const size_t end = filter_offset + filter_length;
-      const std::string rest(bytes + end, size - end);
-      core::ByteReader in(rest);
+      core::ByteReader in(std::string_view(bytes + end, size - end));
       posterior_filter.Load(&in);
       if (in.Remaining() != 0) throw std::runtime_error("damaged mapper state (trailing bytes)");
     }
-    mapper->mapper.LoadState(std::string(bytes + filter_offset, filter_length));
+    mapper->mapper.LoadState(std::string_view(bytes + filter_offset, filter_length));
     mapper->posterior_filter = std::move(posterior_filter);
   } catch (const std::exception& e) {
     WriteError(e.what(), error, error_size);

@@ -412,13 +412,13 @@ bool RbpfMapper::IsSavedState(std::string_view bytes) {
   return bytes.size() >= sizeof(kStateMagic) && std::memcmp(bytes.data(), kStateMagic, sizeof(kStateMagic)) == 0;
 }
 
-void RbpfMapper::LoadState(const std::string& state) {
+void RbpfMapper::LoadState(std::string_view state) {
   uint64_t checksum = 0;
   if (state.size() < sizeof(kStateMagic) + sizeof(checksum) || !IsSavedState(state)) {
     throw std::runtime_error("not a saved mapper state");
   }
   std::memcpy(&checksum, state.data() + state.size() - sizeof(checksum), sizeof(checksum));
-  const std::string payload = state.substr(0, state.size() - sizeof(checksum));
+  const std::string_view payload = state.substr(0, state.size() - sizeof(checksum));
   if (Fnv1a(payload.data(), payload.size()) != checksum) throw std::runtime_error("damaged mapper state");
   ByteReader in(payload);
   char magic[sizeof(kStateMagic)];

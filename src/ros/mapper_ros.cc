@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <std_msgs/Float64.h>
@@ -258,7 +259,7 @@ bool MapperRos::OnGetState(GetMapperState::Request&, GetMapperState::Response& r
 
 bool MapperRos::OnSetState(SetMapperState::Request& request, SetMapperState::Response& response) {
   try {
-    mapper_->LoadState(std::string(request.state.begin(), request.state.end()));
+    mapper_->LoadState(std::string_view(reinterpret_cast<const char*>(request.state.data()), request.state.size()));
   } catch (const std::exception& e) {
     response.message = e.what();
     ROS_WARN("mapper_node: state refused, keeping the map: %s", e.what());

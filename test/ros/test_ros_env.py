@@ -86,8 +86,12 @@ class RosEnvTest(unittest.TestCase):
             env.close()
 
     def test_4_a_mapper_that_comes_later_is_found(self):
+        live_map = RbpfMap(particles=2)
+        try:
+            saved = RbpfMap.filter_state(live_map.save_state())
+        finally:
+            live_map.close()
         env = RosNavEnv(mapper="late_mapper")
-        saved = RbpfMap.filter_state(RbpfMap(particles=2).save_state())
         try:
             self.assertIsNone(env.save_state())  # no such mapper yet: the checkpoint keeps no map
             with self.assertRaisesRegex(RuntimeError, "no late_mapper/set_state service"):

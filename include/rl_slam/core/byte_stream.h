@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <utility>
 
@@ -30,10 +31,11 @@ class ByteWriter {
   std::string bytes_;
 };
 
-// Reads what ByteWriter wrote; throws std::runtime_error instead of reading past the end.
+// Reads what ByteWriter wrote, from bytes it does not own (they must outlive it); throws std::runtime_error
+// instead of reading past the end.
 class ByteReader {
  public:
-  explicit ByteReader(const std::string& bytes) : bytes_(bytes) {}
+  explicit ByteReader(std::string_view bytes) : bytes_(bytes) {}
 
   template <typename T>
   T Get() {
@@ -63,7 +65,7 @@ class ByteReader {
   size_t Remaining() const { return bytes_.size() - offset_; }
 
  private:
-  const std::string& bytes_;
+  std::string_view bytes_;
   size_t offset_ = 0;
 };
 

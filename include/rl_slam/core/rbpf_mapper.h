@@ -113,7 +113,7 @@ class RbpfMapper {
   // robot moved meanwhile). Throws std::invalid_argument if the saved filter had other particle, grid or range
   // options, std::runtime_error if the bytes are not such a state or are damaged; after a throw the filter is as
   // it was.
-  void LoadState(const std::string& state);
+  void LoadState(std::string_view state);
   // True if the bytes begin as SaveState's do (whether whole and undamaged, only LoadState can tell).
   static bool IsSavedState(std::string_view bytes);
 

@@ -16,9 +16,22 @@ def test_cores_import_without_rospy():
     assert result.returncode == 0, result.stderr
 
 
+def _python_files():
+    return (list(SRC.rglob("*.py")) + list((SRC.parent / "scripts").iterdir())
+            + list((SRC.parent / "test").rglob("*.py")) + list((SRC.parent / "tools").glob("*.py")))
+
+
 def test_python_files_parse_as_python_3_8():
     import ast
 
-    for path in list(SRC.rglob("*.py")) + list((SRC.parent / "scripts").iterdir()) + list(
-            (SRC.parent / "test").rglob("*.py")):
+    for path in _python_files():
         ast.parse(path.read_text(), filename=str(path), feature_version=(3, 8))
+
+
+def test_python_files_use_nothing_newer_than_python_3_8():
+    # The grammar check above misses the standard library (functools.cache, math.lcm, zip(strict=), dict | dict):
+    # vermin knows which version brought each module, member, argument and operator (Noetic robots: Python 3.8).
+    result = subprocess.run([sys.executable, "-c", "import sys, vermin; sys.exit(vermin.main())",
+                             "--no-tips", "--violations", "--target=3.8-"] + [str(p) for p in _python_files()],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr

@@ -57,7 +57,8 @@ def test_policy_observation_is_navenvs():
     ranges = [math.inf] * 39 + [-math.inf]
     obs = policy_observation(ranges, AGENT_LIDAR, (0.0, 0.0, math.pi / 2), (0.1, 0.2), GOAL)
     assert obs.shape == (44,) and obs.dtype == np.float32
-    assert obs[0] == AGENT_LIDAR.max_range and obs[39] == AGENT_LIDAR.min_range
+    # float32 on both sides: numpy 1 (Noetic's) compares a float32 scalar with a Python float in float64
+    assert obs[0] == np.float32(AGENT_LIDAR.max_range) and obs[39] == np.float32(AGENT_LIDAR.min_range)
     assert obs[40] == pytest.approx(1.0) and obs[41] == pytest.approx(-math.pi / 2)
     assert obs[42:].tolist() == pytest.approx([0.1, 0.2])
 

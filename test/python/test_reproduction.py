@@ -117,6 +117,19 @@ def test_a_folder_without_settings_is_refused(tmp_path):
         write_report(tmp_path)
 
 
+def test_training_progress_gives_the_time_left_at_this_invocations_pace(tmp_path):
+    from rl_slam.eval.reproduction import _training_progress
+
+    settings = ReproductionSettings(seeds=(0,), steps=30000)
+    write_training_log(tmp_path / "train" / "standard-seed0" / "episodes.csv", [0.5] * 300)  # done before
+    write_training_log(tmp_path / "train" / "shaped-seed0" / "episodes.csv", [0.25] * 100)  # 10,000 steps since
+    runs = [("standard", 0), ("shaped", 0)]
+    line = _training_progress(tmp_path, runs, settings, 60000, steps_before=30000, elapsed=600.0)
+    assert line == ("reproduce: training 67% of 60,000 steps after 10 min, about 20 min left | "
+                    "shaped-seed0 10,000 steps, success 25%")
+    assert "left" not in _training_progress(tmp_path, runs, settings, 60000, steps_before=40000, elapsed=5.0)
+
+
 def test_tiny_reproduction_runs_every_stage_then_resumes_without_redoing_work(tmp_path):
     settings = ReproductionSettings(seeds=(0,), steps=200, worlds=("Env-2",), eval_episodes=2)
     lines = []

@@ -175,6 +175,7 @@ def _train_all(root: Path, settings: ReproductionSettings, ddpg: Dict[str, Any],
         f"{settings.jobs} at a time, {settings.steps:,} steps each")
     running: List[Tuple[str, subprocess.Popen, Any]] = []
     total = len(runs) * settings.steps
+    steps_before = _steps_done(root, runs, settings)[0]
     started = last_report = time.monotonic()
     while waiting or running:
         while waiting and len(running) < settings.jobs:
@@ -202,11 +203,12 @@ def _train_all(root: Path, settings: ReproductionSettings, ddpg: Dict[str, Any],
             log(f"reproduce: training {name} finished")
         if time.monotonic() - last_report >= PROGRESS_PERIOD_S and running:
             last_report = time.monotonic()
-            log(_training_progress(root, runs, settings, total, time.monotonic() - started))
+            log(_training_progress(root, runs, settings, total, steps_before, time.monotonic() - started))
 
 
-def _training_progress(root: Path, runs: Sequence[Tuple[str, int]], settings: ReproductionSettings, total: int,
-                       elapsed: float) -> str:
+def _steps_done(root: Path, runs: Sequence[Tuple[str, int]],
+                settings: ReproductionSettings) -> Tuple[int, List[str]]:
+    """The steps the runs' episode logs hold, and a progress part for each run that has begun and not finished."""
     done, parts = 0, []
     for reward, seed in runs:
         row = _last_row(root / "train" / run_name(reward, seed) / "episodes.csv")
@@ -214,7 +216,16 @@ def _training_progress(root: Path, runs: Sequence[Tuple[str, int]], settings: Re
         done += steps
         if row and steps < settings.steps:
             parts.append(f"{run_name(reward, seed)} {steps:,} steps, success {float(row['success_rate_100']):.0%}")
-    return (f"reproduce: training {done / total:.0%} of {total:,} steps after {elapsed / 60:.0f} min | "
+    return done, parts
+
+
+def _training_progress(root: Path, runs: Sequence[Tuple[str, int]], settings: ReproductionSettings, total: int,
+                       steps_before: int, elapsed: float) -> str:
+    """One progress line; the time left is at this invocation's pace so far (steps_before were there at its start)."""
+    done, parts = _steps_done(root, runs, settings)
+    rate = (done - steps_before) / elapsed if elapsed > 0 else 0.0
+    left = f", about {(total - done) / rate / 60:.0f} min left" if rate > 0 else ""
+    return (f"reproduce: training {done / total:.0%} of {total:,} steps after {elapsed / 60:.0f} min{left} | "
             + " | ".join(parts))
 
 

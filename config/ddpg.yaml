@@ -24,6 +24,7 @@ target_noise_clip: 0.5
 policy_delay: 1            #   and actor/target updates every policy_delay critic updates
 critic_layer_norm: false   # LayerNorm after each hidden layer of the critics, before its ReLU
 n_step: 1                  # the paper: one-step TD targets
+replay_priority_alpha: 0.0 # the paper: uniform replay (> 0: loss-adjusted prioritized replay, LAP, Huber loss)
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)

@@ -14,7 +14,7 @@ from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, co
 from rl_slam.agent.networks import Actor, Critic
 from rl_slam.agent.noise import OrnsteinUhlenbeckNoise
 from rl_slam.agent.params import DDPGParams, load_params
-from rl_slam.agent.replay_buffer import NStepWriter, ReplayBuffer
+from rl_slam.agent.replay_buffer import NStepWriter, PrioritizedReplayBuffer, ReplayBuffer, SumTree
 from rl_slam.env.nav_env import observation_scale
 from rl_slam.eval.runner import load_actor, policy_agent
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -185,6 +185,70 @@ def test_replay_buffer_wraps_around_and_keeps_terminals():
     batch = buffer.sample(100)
     assert set(batch["rewards"].tolist()) <= {3.0, 4.0, 5.0, 6.0, 7.0}
     np.testing.assert_array_equal(batch["next_states"][:, 0], batch["states"][:, 0] + 1)
+
+
+def test_sum_tree_draws_slots_in_proportion_to_their_priorities():
+    tree = SumTree(10)  # 16 leaves: six stay empty
+    tree.set(np.arange(10), np.arange(1.0, 11.0))
+    tree.set([3, 3], [20.0, 4.0])  # the last of repeated slots holds
+    assert tree.total == 55.0 and tree.get(3) == 4.0
+    rng = np.random.default_rng(0)
+    drawn = np.bincount(np.concatenate([tree.sample(64, rng) for _ in range(4000)]), minlength=16)
+    assert drawn[10:].sum() == 0  # a slot without priority is never drawn
+    np.testing.assert_allclose(drawn[:10] / drawn.sum(), np.arange(1, 11) / 55.0, atol=0.003)
+    tree.set(np.arange(10), 0.0)
+    tree.set([7], 1.0)
+    assert set(tree.sample(32, rng).tolist()) == {7}
+
+
+def test_lap_buffer_draws_by_max_of_td_error_power_alpha_and_one_and_new_transitions_at_the_largest():
+    buffer = PrioritizedReplayBuffer(8, 1, 2, np.random.default_rng(0), alpha=0.5)
+    for i in range(4):
+        buffer.add(np.array([i]), np.zeros(2), float(i), np.array([i + 1]), terminal=False)
+    np.testing.assert_array_equal(buffer.priorities(np.arange(4)), 1.0)
+    buffer.update_priorities(np.array([0, 1, 2]), np.array([0.25, -16.0, 4.0]))
+    np.testing.assert_array_equal(buffer.priorities(np.arange(4)), [1.0, 4.0, 2.0, 1.0])
+    buffer.add(np.array([4]), np.zeros(2), 4.0, np.array([5]), terminal=True)
+    assert buffer.priorities(4) == 4.0  # the largest so far
+    batch = buffer.sample(5000)
+    np.testing.assert_array_equal(batch["rewards"], batch["index"].astype(np.float32))
+    assert np.bincount(batch["index"], minlength=5)[1] / 5000 == pytest.approx(4 / 12, abs=0.02)
+
+    restored = PrioritizedReplayBuffer(8, 1, 2, np.random.default_rng(0), alpha=0.5)
+    restored.load_state_dict(buffer.state_dict())
+    np.testing.assert_array_equal(restored.priorities(np.arange(5)), buffer.priorities(np.arange(5)))
+    restored.add(np.array([5]), np.zeros(2), 5.0, np.array([6]), terminal=False)
+    assert restored.priorities(5) == 4.0
+    uniform = ReplayBuffer(8, 1, 2, np.random.default_rng(0))
+    uniform.add(np.array([0]), np.zeros(2), 0.0, np.array([1]), terminal=False)
+    restored.load_state_dict(uniform.state_dict())  # a checkpoint of uniform replay: every priority 1
+    assert len(restored) == 1 and restored.priorities(0) == 1.0
+
+
+def test_lap_agent_learns_with_huber_loss_and_sets_priorities_only_when_updates_finish(tmp_path):
+    params = dataclasses.replace(SMALL, replay_priority_alpha=0.4, twin_critics=True)
+    agent = DDPGAgent(44, params, seed=0)
+    fill(agent)
+    assert isinstance(agent.buffer, PrioritizedReplayBuffer)
+    prepared = agent.prepare_update()
+    with torch.no_grad():
+        errors = [(critic(prepared.states, prepared.actions) - prepared.target_q).abs()
+                  for critic in (agent.critic, agent.twin_critic)]
+        huber = torch.nn.functional.smooth_l1_loss(agent.critic(prepared.states, prepared.actions), prepared.target_q)
+    losses = agent.learn_from(prepared)
+    assert losses["critic_loss"] == pytest.approx(huber.item(), rel=1e-5)
+    np.testing.assert_array_equal(agent.buffer.priorities(np.arange(200)), 1.0)  # the sampling thread's view
+    agent.finish_updates()
+    expected = np.maximum(torch.max(*errors).numpy() ** 0.4, 1.0)
+    np.testing.assert_allclose(agent.buffer.priorities(prepared.index), expected, rtol=1e-5)
+
+    for _ in range(5):
+        agent.update()
+    agent.save(tmp_path / "ck.pt")
+    restored = DDPGAgent(44, params, seed=99)
+    restored.load(tmp_path / "ck.pt")
+    np.testing.assert_array_equal(restored.buffer.priorities(np.arange(200)), agent.buffer.priorities(np.arange(200)))
+    assert agent.update() == restored.update()
 
 
 def n_step_episode(n_step, end):

@@ -32,9 +32,10 @@ configure_torch()
 PARAMS = DDPGParams(hidden_units=16, replay_size=500, batch_size=8, learning_starts=8)
 
 
-def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False, map_source=None, **limits):
+def run(output_dir, episodes, resume=False, agent_seed=0, tensorboard=False, map_source=None, params=PARAMS,
+        **limits):
     env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), map_source=map_source, seed=0)
-    agent = DDPGAgent(44, PARAMS, seed=agent_seed)
+    agent = DDPGAgent(44, params, seed=agent_seed)
     counters = train(env, agent, episodes, output_dir, seed=4, resume=resume, checkpoint_every=2, log=lambda _: None,
                      tensorboard=tensorboard, **limits)
     env.close()
@@ -90,6 +91,18 @@ def test_resumed_run_on_the_live_map_equals_an_uninterrupted_one(tmp_path):
 def test_same_seed_same_run(tmp_path):
     assert strip_timing(run(tmp_path / "a", 3)[1]) == strip_timing(run(tmp_path / "b", 3)[1])
     assert strip_timing(run(tmp_path / "a", 3)[1]) != strip_timing(run(tmp_path / "c", 3, agent_seed=1)[1])
+
+
+def test_prioritized_replay_runs_are_repeatable_and_resume_as_uninterrupted_ones(tmp_path):
+    """The learner thread's TD errors reach the priorities only after each update (DDPGAgent.finish_updates), so the
+    batches drawn beside it do not depend on the threads' timing; the checkpoint keeps the priorities."""
+    lap = dataclasses.replace(PARAMS, replay_priority_alpha=0.4)
+    _, straight = run(tmp_path / "straight", 5, params=lap)
+    assert strip_timing(run(tmp_path / "again", 5, params=lap)[1]) == strip_timing(straight)
+    assert strip_timing(run(tmp_path / "uniform", 5)[1]) != strip_timing(straight)
+    run(tmp_path / "resumed", 2, params=lap)
+    _, resumed = run(tmp_path / "resumed", 5, resume=True, agent_seed=123, params=lap)
+    assert strip_timing(resumed) == strip_timing(straight)
 
 
 def test_training_stops_at_the_first_budget_spent(tmp_path):

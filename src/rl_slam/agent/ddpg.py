@@ -6,7 +6,7 @@ import copy
 import io
 import math
 from pathlib import Path
-from typing import Any, Dict, NamedTuple, Optional, Sequence, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
@@ -17,7 +17,7 @@ from rl_slam.atomic_file import write_atomically
 from .networks import Actor, Critic
 from .noise import OrnsteinUhlenbeckNoise
 from .params import DDPGParams
-from .replay_buffer import NStepWriter, ReplayBuffer
+from .replay_buffer import NStepWriter, PrioritizedReplayBuffer, ReplayBuffer
 
 CHECKPOINT_FORMAT = 2  # 2: networks carry their input scale
 _ACTION_LOW = torch.tensor([0.0, -1.0])
@@ -36,10 +36,12 @@ class Restored(NamedTuple):
 
 
 class PreparedBatch(NamedTuple):
-    """A replay batch as tensors, with its TD targets (DDPGAgent.prepare_update)."""
+    """A replay batch as tensors, with its TD targets (DDPGAgent.prepare_update) and its buffer slots (None for a
+    batch given from outside the buffer)."""
     states: torch.Tensor
     actions: torch.Tensor
     target_q: torch.Tensor
+    index: Optional[np.ndarray] = None
 
 
 class CheckpointError(RuntimeError):
@@ -94,10 +96,15 @@ class DDPGAgent:
                               else None)
         self._pair_parameters()
         self.noise = OrnsteinUhlenbeckNoise(2, params.ou_theta, params.ou_sigma, self.rng)
-        self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
+        if params.replay_priority_alpha > 0:
+            self.buffer = PrioritizedReplayBuffer(params.replay_size, state_dim, 2, self.rng,
+                                                  params.replay_priority_alpha)
+        else:
+            self.buffer = ReplayBuffer(params.replay_size, state_dim, 2, self.rng)
         self.transitions = NStepWriter(self.buffer, params.n_step, params.gamma)
         self.updates = 0
         self._soft_updates_due = 0
+        self._priorities_due: List[Tuple[np.ndarray, np.ndarray]] = []
 
     # --- acting ---------------------------------------------------------------------------------------------
 
@@ -130,34 +137,41 @@ class DDPGAgent:
         """One gradient step of the critic(s); every policy_delay-th call also one of the actor, then a soft
         update of the targets (every call with the paper's policy_delay of 1). The three parts below, in turn."""
         losses = self.learn_from(self.prepare_update(batch))
-        self.update_targets()
+        self.finish_updates()
         return losses
 
     def prepare_update(self, batch: Optional[Dict[str, np.ndarray]] = None) -> PreparedBatch:
         """Samples a batch (or takes this one) and computes its TD targets. It reads the replay buffer and the
         target networks, which learn_from() leaves alone: a training loop can prepare the next update's batch while
-        the last one learns (rl_slam.agent.train), its targets then one soft update older."""
+        the last one learns (rl_slam.agent.train), its targets and replay priorities then one update older."""
         if batch is None:
             batch = self.buffer.sample(self.params.batch_size)
         return PreparedBatch(torch.as_tensor(batch["states"]), torch.as_tensor(batch["actions"]),
-                             self._target_q(batch))
+                             self._target_q(batch), batch.get("index"))
 
     def learn_from(self, prepared: PreparedBatch) -> Dict[str, float]:
-        """The gradient steps of one update on the online networks; the soft update they call for is left to
-        update_targets()."""
-        states, actions, target_q = prepared
+        """The gradient steps of one update on the online networks; the soft update and the replay priorities they
+        call for are left to finish_updates()."""
+        states, actions, target_q = prepared.states, prepared.actions, prepared.target_q
+        prioritized = isinstance(self.buffer, PrioritizedReplayBuffer)
+        td_loss = nn.functional.smooth_l1_loss if prioritized else nn.functional.mse_loss  # LAP's Huber, kappa 1
         q = self.critic(states, actions)
-        critic_loss = nn.functional.mse_loss(q, target_q)
-        optimizers = [self.critic_optimizer]
+        critic_loss = td_loss(q, target_q)
+        optimizers, predictions = [self.critic_optimizer], [q]
         loss = critic_loss
         if self.params.twin_critics:
             optimizers.append(self.twin_critic_optimizer)
-            loss = loss + nn.functional.mse_loss(self.twin_critic(states, actions), target_q)
+            predictions.append(self.twin_critic(states, actions))
+            loss = loss + td_loss(predictions[-1], target_q)
         for optimizer in optimizers:
             optimizer.zero_grad(set_to_none=True)
         loss.backward()  # one backward pass: the critics share no parameters, so each gets its own loss's gradient
         for optimizer in optimizers:
             optimizer.step()
+        if prioritized and prepared.index is not None:
+            with torch.no_grad():  # the larger error of the two critics, as LAP's TD3
+                td_error = torch.stack([(p - target_q).abs() for p in predictions]).amax(dim=0)
+            self._priorities_due.append((prepared.index, td_error.numpy()))
         self.updates += 1
         if self.updates % self.params.policy_delay:
             return {"critic_loss": critic_loss.item(), "actor_loss": math.nan, "q_mean": q.detach().mean().item()}
@@ -183,9 +197,13 @@ class DDPGAgent:
         self._soft_updates_due += 1
         return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
 
-    def update_targets(self) -> None:
+    def finish_updates(self) -> None:
         """The soft updates of the targets (and of the policy average) that learn_from()'s actor steps called for
-        since the last call."""
+        since the last call, and the new replay priorities of the batches it learned from. learn_from() leaves
+        both to this call so that prepare_update() may run beside it."""
+        for index, td_error in self._priorities_due:
+            self.buffer.update_priorities(index, td_error)
+        self._priorities_due.clear()
         with torch.no_grad():
             for _ in range(self._soft_updates_due):
                 torch._foreach_lerp_(self._target_parameters, self._online_parameters, self.params.tau)

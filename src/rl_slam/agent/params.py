@@ -58,6 +58,10 @@ class DDPGParams:
     critic). The Linear layers and their initialisation stay the paper's."""
     n_step: int = 1
     """Returns summed over this many steps before bootstrapping (1: the paper's one-step TD target)."""
+    replay_priority_alpha: float = 0.0
+    """> 0: loss-adjusted prioritized replay (LAP, Fujimoto et al. 2020) with this exponent: transitions drawn in
+    proportion to max(|TD error|^this, 1), and the critics' loss a Huber loss (kappa 1) instead of the squared error
+    (the reported critic_loss too). 0: uniform replay and the squared error, the paper's. LAP's TD3 used 0.4."""
     replay_size: int = 100_000
     batch_size: int = 64
     learning_starts: int = 1000
@@ -77,7 +81,8 @@ class DDPGParams:
             raise ValueError("tau and gamma must lie in (0, 1]")
         if not 0 <= self.policy_average_tau <= 1:
             raise ValueError(f"policy_average_tau must lie in [0, 1], got {self.policy_average_tau}")
-        for name in ("saturation_penalty", "saturation_band", "turn_smoothness", "target_noise", "target_noise_clip"):
+        for name in ("saturation_penalty", "saturation_band", "turn_smoothness", "target_noise", "target_noise_clip",
+                     "replay_priority_alpha"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")
         for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay", "n_step"):

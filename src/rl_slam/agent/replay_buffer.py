@@ -34,12 +34,15 @@ class ReplayBuffer:
         self.size = min(self.size + 1, self.capacity)
 
     def sample(self, batch_size: int) -> Dict[str, np.ndarray]:
+        """A batch drawn uniformly with replacement; "index" holds its slots."""
         if self.size == 0:
             raise ValueError("cannot sample an empty replay buffer")
-        index = self._rng.integers(0, self.size, size=batch_size)
+        return self._batch(self._rng.integers(0, self.size, size=batch_size))
+
+    def _batch(self, index: np.ndarray) -> Dict[str, np.ndarray]:
         return {"states": self.states[index], "actions": self.actions[index], "rewards": self.rewards[index],
                 "next_states": self.next_states[index], "terminals": self.terminals[index],
-                "steps": self.steps[index]}
+                "steps": self.steps[index], "index": index}
 
     def state_dict(self) -> Dict[str, np.ndarray]:
         n = self.size
@@ -57,6 +60,85 @@ class ReplayBuffer:
         self.steps[:n] = state["steps"][:n] if "steps" in state else 1  # checkpoints from before n-step returns
         self.size = n
         self.position = int(state["position"]) % self.capacity
+
+
+class SumTree:
+    """Non-negative priorities of `capacity` slots in a binary sum tree: drawing slots in proportion to them and
+    setting them cost O(log capacity), vectorised over a batch."""
+
+    def __init__(self, capacity: int) -> None:
+        self._leaves = 1 << max(capacity - 1, 0).bit_length()
+        self._tree = np.zeros(2 * self._leaves)
+
+    @property
+    def total(self) -> float:
+        return float(self._tree[1])
+
+    def get(self, index) -> np.ndarray:
+        return self._tree[np.asarray(index, dtype=np.int64) + self._leaves]
+
+    def set(self, index, priority) -> None:
+        node = np.asarray(index, dtype=np.int64).reshape(-1) + self._leaves
+        self._tree[node] = priority
+        node = np.unique(node // 2)
+        while node.size and node[0] >= 1:  # each parent summed anew from its children: no drift from adding differences
+            self._tree[node] = self._tree[2 * node] + self._tree[2 * node + 1]
+            node = np.unique(node // 2)
+
+    def sample(self, count: int, rng: np.random.Generator) -> np.ndarray:
+        """`count` slots, one from each of `count` equal shares of the total (stratified, as Schaul et al. 2016)."""
+        mass = (np.arange(count) + rng.random(count)) * (self.total / count)
+        node = np.ones(count, dtype=np.int64)
+        while node[0] < self._leaves:
+            left = 2 * node
+            # Rounding can leave a share's mass past the left sum with nothing on the right: stay left then.
+            right = (mass > self._tree[left]) & (self._tree[left + 1] > 0)
+            mass = np.where(right, mass - self._tree[left], mass)
+            node = left + right
+        return node - self._leaves
+
+
+class PrioritizedReplayBuffer(ReplayBuffer):
+    """Loss-adjusted prioritized replay (LAP; Fujimoto, Meger and Precup 2020): a transition is drawn in proportion
+    to max(|delta|^alpha, 1), delta its TD error when it was last replayed, and a new one at the largest priority so
+    far. With a Huber loss (kappa 1) this is, in expectation, uniform replay of a loss that weighs large errors more,
+    so unlike PER (Schaul et al. 2016) it needs no importance weights."""
+
+    def __init__(self, capacity: int, state_dim: int, action_dim: int, rng: np.random.Generator,
+                 alpha: float) -> None:
+        super().__init__(capacity, state_dim, action_dim, rng)
+        self.alpha = alpha
+        self._priorities = SumTree(capacity)
+        self._max_priority = 1.0
+
+    def add(self, state, action, reward: float, next_state, terminal: bool, steps: int = 1) -> None:
+        self._priorities.set(self.position, self._max_priority)
+        super().add(state, action, reward, next_state, terminal, steps)
+
+    def sample(self, batch_size: int) -> Dict[str, np.ndarray]:
+        """A batch drawn with replacement in proportion to the priorities; "index" holds its slots."""
+        if self.size == 0:
+            raise ValueError("cannot sample an empty replay buffer")
+        return self._batch(self._priorities.sample(batch_size, self._rng))
+
+    def priorities(self, index) -> np.ndarray:
+        return self._priorities.get(index)
+
+    def update_priorities(self, index: np.ndarray, td_error: np.ndarray) -> None:
+        priority = np.maximum(np.abs(td_error) ** self.alpha, 1.0)
+        self._max_priority = max(self._max_priority, float(priority.max()))
+        self._priorities.set(index, priority)
+
+    def state_dict(self) -> Dict[str, np.ndarray]:
+        return {**super().state_dict(), "priorities": self._priorities.get(np.arange(self.size)),
+                "max_priority": np.float64(self._max_priority)}
+
+    def load_state_dict(self, state: Dict[str, np.ndarray]) -> None:
+        """As ReplayBuffer's; a state saved by uniform replay gives every transition priority 1."""
+        super().load_state_dict(state)
+        self._priorities = SumTree(self.capacity)
+        self._priorities.set(np.arange(self.size), state["priorities"] if "priorities" in state else 1.0)
+        self._max_priority = float(state["max_priority"]) if "max_priority" in state else 1.0
 
 
 class NStepWriter:

@@ -48,7 +48,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     A step's DDPG updates (params.updates_per_step of them on average: updates_due) learn on a worker thread while
     the environment executes the step's action (the simulator, mapper and reward server of a ROS stack then work
     on the other core); meanwhile this thread prepares the next step's batches and TD targets
-    (DDPGAgent.prepare_update), so the targets are one soft update (tau) older than a sequential update's. Each
+    (DDPGAgent.prepare_update), so the targets (and, with prioritized replay, the priorities the batch is drawn by)
+    are one update older than a sequential update's. Each
     update's batch is drawn from the buffer as it was before the step's transition, and in a fixed order with the
     other random draws, so a run is repeatable."""
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -148,7 +149,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 clock = time.perf_counter()
                 new_losses, busy, busy_cpu = update.result()
                 timing["learner_wait"] += time.perf_counter() - clock
-                agent.update_targets()
+                agent.finish_updates()
                 # With policy_delay > 1 most updates leave the actor alone: keep its last loss, not a NaN.
                 losses.update({k: v for k, v in new_losses.items() if not math.isnan(v)})
                 timing["learner"] += busy

@@ -34,15 +34,16 @@ class ReplayBuffer:
         self.size = min(self.size + 1, self.capacity)
 
     def sample(self, batch_size: int) -> Dict[str, np.ndarray]:
-        """A batch drawn uniformly with replacement; "index" holds its slots."""
+        """A batch drawn with replacement (_draw: uniformly here); "index" holds its slots."""
         if self.size == 0:
             raise ValueError("cannot sample an empty replay buffer")
-        return self._batch(self._rng.integers(0, self.size, size=batch_size))
-
-    def _batch(self, index: np.ndarray) -> Dict[str, np.ndarray]:
+        index = self._draw(batch_size)
         return {"states": self.states[index], "actions": self.actions[index], "rewards": self.rewards[index],
                 "next_states": self.next_states[index], "terminals": self.terminals[index],
                 "steps": self.steps[index], "index": index}
+
+    def _draw(self, batch_size: int) -> np.ndarray:
+        return self._rng.integers(0, self.size, size=batch_size)
 
     def state_dict(self) -> Dict[str, np.ndarray]:
         n = self.size
@@ -115,11 +116,8 @@ class PrioritizedReplayBuffer(ReplayBuffer):
         self._priorities.set(self.position, self._max_priority)
         super().add(state, action, reward, next_state, terminal, steps)
 
-    def sample(self, batch_size: int) -> Dict[str, np.ndarray]:
-        """A batch drawn with replacement in proportion to the priorities; "index" holds its slots."""
-        if self.size == 0:
-            raise ValueError("cannot sample an empty replay buffer")
-        return self._batch(self._priorities.sample(batch_size, self._rng))
+    def _draw(self, batch_size: int) -> np.ndarray:
+        return self._priorities.sample(batch_size, self._rng)  # in proportion to the priorities
 
     def priorities(self, index) -> np.ndarray:
         return self._priorities.get(index)

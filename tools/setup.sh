@@ -6,6 +6,7 @@
 #
 # Results, in a folder per checkout (tools/paths.sh; ~/.cache/rl_slam/<checkout>-<hash>/, or $RL_SLAM_STATE_DIR):
 #   venv/       Python environment that sees Debian's ROS (system site packages) + torch + pybullet
+#   venv38/     Python 3.8 environment (numpy, pybullet; no ROS, no torch), where a Python 3.8 is found
 #   catkin_ws/  catkin workspace whose src/rl_slam links to this checkout
 set -euo pipefail
 
@@ -81,6 +82,29 @@ if [ ! -e "$pip_stamp" ]; then
   touch "$pip_stamp"
 else
   log "Python requirements: already installed"
+fi
+
+# Python 3.8, the interpreter of Noetic's robots, where this machine has one (Debian packages none; pyenv may):
+# a second venv, without ROS or torch, in which test_ros_free.py runs the torch-free cores' tests.
+is_python38() { "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 8))' 2>/dev/null; }
+python38=""
+for candidate in "${RL_SLAM_PYTHON38:-}" "$(command -v python3.8 || true)" \
+                 "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8.*/bin/python3.8; do
+  if [ -n "$candidate" ] && is_python38 "$candidate"; then python38=$candidate; break; fi
+done
+venv38_dir=$rl_slam_venv38_dir
+if [ -n "$python38" ]; then
+  [ -x "$venv38_dir/bin/python" ] || { log "creating $venv38_dir ($python38)"; "$python38" -m venv "$venv38_dir"; }
+  pip38_stamp="$stamp_dir/pip38-$(sha1sum "$repo_dir/tools/requirements-py38.txt" | cut -c1-12)"
+  if [ ! -e "$pip38_stamp" ]; then
+    log "installing the Python 3.8 requirements"
+    "$venv38_dir/bin/python" -m pip install -qq -r "$repo_dir/tools/requirements-py38.txt"
+    touch "$pip38_stamp"
+  else
+    log "Python 3.8 requirements: already installed"
+  fi
+else
+  log "no Python 3.8 here (RL_SLAM_PYTHON38, python3.8, pyenv): test_ros_free.py skips its Python 3.8 run"
 fi
 
 # Catkin workspace around this checkout, configured with the venv's interpreter (not pyenv's python3).

@@ -1,10 +1,14 @@
 """The cores must import without ROS: a stray `import rospy` (or of generated messages) fails here."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SRC = Path(__file__).resolve().parents[2] / "src"
+VENV38 = os.environ.get("RL_SLAM_VENV38")  # tools/env.sh sets it where tools/setup.sh made that environment
 
 
 def test_cores_import_without_rospy():
@@ -35,3 +39,30 @@ def test_python_files_use_nothing_newer_than_python_3_8():
                              "--no-tips", "--violations", "--target=3.8-"] + [str(p) for p in _python_files()],
                             capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+# The test modules that import torch, directly or through rl_slam.agent: a new one fails the Python 3.8 run below
+# until it is named here.
+NEEDS_TORCH = {"test_agent.py", "test_eval_baseline.py", "test_learning.py", "test_reproduction.py", "test_train.py"}
+
+
+def _torch_free_test_modules():
+    here = Path(__file__).resolve()
+    return sorted(p for p in here.parent.glob("test_*.py") if p != here and p.name not in NEEDS_TORCH)
+
+
+@pytest.mark.skipif(not VENV38, reason="no Python 3.8 environment: tools/setup.sh makes one where it finds Python 3.8")
+def test_torch_free_cores_pass_their_tests_on_python_3_8():
+    # The two checks above read the code; this one runs it, on Noetic's interpreter with the last numpy, pybullet
+    # and gymnasium releases for it (tools/requirements-py38.txt). Torch has no wheel for 3.8 here, so the agent's
+    # tests stay out. PYTHONPATH holds the sources alone: the workspace's ROS packages are built for another Python.
+    python = str(Path(VENV38) / "bin" / "python")
+    modules = _torch_free_test_modules()
+    assert {"test_deploy.py", "test_rbpf_map.py", "test_reward_fn.py"} <= {p.name for p in modules}
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    version = subprocess.run([python, "-c", "import sys; print(sys.version_info[:2])"], env=env,
+                             capture_output=True, text=True)
+    assert version.stdout.strip() == "(3, 8)", version.stdout + version.stderr
+    result = subprocess.run([python, "-m", "pytest", "-q", "-p", "no:cacheprovider"] + [str(p) for p in modules],
+                            env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout[-6000:] + result.stderr[-2000:]

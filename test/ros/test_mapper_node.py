@@ -25,6 +25,9 @@ from std_srvs.srv import Trigger
 
 from wall_clock import TIMEOUT, repeat_until, wait_for  # test/ros/wall_clock.py
 
+from rl_slam.agent.ddpg import DDPGAgent
+from rl_slam.agent.params import DDPGParams
+from rl_slam.env.rbpf_map import RbpfMap
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior
 from rl_slam.srv import GetMapperState, LoadWorld, ResetEpisode, ResetEpisodeRequest, SetInitialPose, \
     SetMapperState
@@ -221,8 +224,9 @@ class MapperNodeTest(unittest.TestCase):
         (folder / "junk.state").write_bytes(b"junk")
         junk = mapper_state("load", folder / "junk.state")
         self.assertEqual(junk.returncode, 1)
-        self.assertEqual(junk.stderr.strip().splitlines(), [f"mapper_state: mapper/set_state refused "
-                                                            f"{folder / 'junk.state'}: not a saved mapper state"])
+        self.assertEqual(len(junk.stderr.strip().splitlines()), 1, junk.stderr)
+        self.assertTrue(junk.stderr.startswith(f"mapper_state: {folder / 'junk.state'}: not a mapper's state, a "
+                                               f"ROS-free run's map or a checkpoint"), junk.stderr)
 
         self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
         with self.lock:
@@ -247,6 +251,34 @@ class MapperNodeTest(unittest.TestCase):
         self.assertTrue(response.success, response.message)
         self.drive(50, v=0.15, w=0.6)
         self.assertLess(self.filter_error(self.get("sim_bridge/ground_truth")), 0.1)
+
+    def test_5b_a_ros_free_runs_map_or_a_checkpoints_loads_too(self):
+        saved = rospy.ServiceProxy("mapper/get_state", GetMapperState)()
+        self.assertTrue(saved.success, saved.message)
+        folder = Path(tempfile.mkdtemp(prefix="mapper_state_"))
+        self.addCleanup(shutil.rmtree, folder, ignore_errors=True)
+        # The same filter as a ROS-free run keeps it (RbpfMap, with this node's options), and in checkpoints.
+        live_map = RbpfMap(seed=1, particles=10)
+        live_map.load_state(saved.state)
+        (folder / "live_map.npz").write_bytes(live_map.save_state())
+        agent = DDPGAgent(44, DDPGParams())
+        agent.save(folder / "checkpoint.pt", {}, environment_state=live_map.save_state())
+        agent.save(folder / "ros_checkpoint.pt", {}, environment_state=saved.state)
+        agent.save(folder / "no_map.pt", {})
+        self.assertTrue(rospy.ServiceProxy("mapper/reset", Trigger)().success)
+        scans = None
+        for name in ("live_map.npz", "checkpoint.pt", "ros_checkpoint.pt"):
+            loaded = mapper_state("load", folder / name)
+            self.assertEqual(loaded.returncode, 0, loaded.stderr)
+            integrated = int(re.search(r"(\d+) scans integrated", loaded.stdout).group(1))
+            self.assertEqual(integrated, scans or integrated, f"{name}: {loaded.stdout}")
+            self.assertGreater(integrated, 50, loaded.stdout)
+            scans = integrated
+        refused = mapper_state("load", folder / "no_map.pt")
+        self.assertEqual(refused.returncode, 1)
+        self.assertEqual(refused.stderr.strip(), f"mapper_state: {folder / 'no_map.pt'}: a checkpoint without a map "
+                                                 f"(its run trained on the true map or none)")
+        self.assertEqual(rospy.ServiceProxy("mapper/get_state", GetMapperState)().state, saved.state)
 
     def test_6_one_correction_per_scan(self):
         self.start()

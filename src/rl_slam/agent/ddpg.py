@@ -309,8 +309,14 @@ class DDPGAgent:
         except (KeyError, RuntimeError, ValueError) as exc:
             raise CheckpointError(f"{path}: incompatible checkpoint: {exc}") from None
         self.updates = int(state["updates"])
-        environment = state.get("environment")
-        return Restored(dict(state["counters"]), None if environment is None else environment.numpy().tobytes())
+        return Restored(dict(state["counters"]), checkpoint_environment_state(state))
+
+
+def checkpoint_environment_state(state: Dict[str, Any]) -> Optional[bytes]:
+    """What the environment kept beside the agent (a training run's live map), from load_checkpoint()'s dict; None
+    where it kept nothing."""
+    environment = state.get("environment")
+    return None if environment is None else environment.numpy().tobytes()
 
 
 def checkpoint_policy(state: Dict[str, Any]) -> Dict[str, Any]:

@@ -14,6 +14,7 @@ import ctypes
 import io
 import logging
 import os
+import zipfile
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Tuple, Union
 
@@ -310,6 +311,8 @@ class RbpfMap(MapSource):
     @staticmethod
     def _read(state: bytes) -> Tuple[bytes, np.ndarray, float, Pose2D]:
         """What save_state wrote: the mapper's state, the posterior's cells and P, and map_to_odom."""
+        if not zipfile.is_zipfile(io.BytesIO(state)):  # np.load would take other bytes for a pickle it refuses
+            raise MapperLibraryError("not a saved RbpfMap state (not an npz archive)")
         try:
             with np.load(io.BytesIO(state), allow_pickle=False) as saved:
                 mapper, cells = saved["mapper"].tobytes(), saved["cells"].reshape(-1, 2)

@@ -5,21 +5,26 @@ deserialize, for this mapper).
     rosrun rl_slam mapper_state load FILE [--mapper mapper]
 
 `save` writes what mapper_node's ~get_state gives (the whole filter: every particle's map, pose, weights and
-trajectory), atomically; `load` hands a saved file to ~set_state, which keeps the node's parameters and goes on
-mapping in the loaded map (send an initial pose if the robot moved meanwhile). Exits 1 with one line saying why for a
-missing master or mapper, an unreadable file, or a state the mapper refuses.
+trajectory), atomically; `load` hands the filter in FILE to ~set_state, which keeps the node's parameters and goes on
+mapping in the loaded map (send an initial pose if the robot moved meanwhile). FILE: what `save` wrote, a ROS-free
+run's live map (NavEnv.save_state, RbpfMap.save_state), or a training checkpoint (train.launch's or a ROS-free run's
+checkpoint.pt: the map it trained on). Exits 1 with one line saying why for a missing master or mapper, an unreadable
+file, a file with no map in it, or a state the mapper refuses.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import sys
+import zipfile
 from pathlib import Path
 
 import rosgraph
 import rospy
 
 from rl_slam.atomic_file import write_atomically
+from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap, load_library
 from rl_slam.srv import GetMapperState, SetMapperState
 
 SERVICE_WAIT_S = 5.0
@@ -38,11 +43,43 @@ def save(mapper: str, path: Path) -> str:
 
 
 def load(mapper: str, path: Path) -> str:
-    state = path.read_bytes()
-    response = _call(f"{mapper}/set_state", SetMapperState, state=state)
+    response = _call(f"{mapper}/set_state", SetMapperState, state=filter_in(path))
     if not response.success:
         raise MapperStateError(f"{mapper}/set_state refused {path}: {response.message}")
     return f"{path}: {response.message}"
+
+
+def filter_in(path: Path) -> bytes:
+    """The filter alone, as ~set_state takes it, in what `save` wrote, in a ROS-free run's map or in a checkpoint."""
+    state = path.read_bytes()
+    try:
+        load_library()  # a missing library is not the file's fault
+    except MapperLibraryError as exc:
+        raise MapperStateError(str(exc)) from None
+    refusal = "not a mapper's state, a ROS-free run's map or a checkpoint"
+    if _is_checkpoint(state):
+        from rl_slam.agent.ddpg import CheckpointError, checkpoint_environment_state, load_checkpoint  # torch
+
+        try:
+            state = checkpoint_environment_state(load_checkpoint(path))
+        except CheckpointError as exc:
+            raise MapperStateError(str(exc)) from None
+        if state is None:
+            raise MapperStateError(f"{path}: a checkpoint without a map (its run trained on the true map or none)")
+        refusal = "the checkpoint's map is not a mapper's state"
+    try:
+        return RbpfMap.filter_state(state)
+    except MapperLibraryError as exc:
+        raise MapperStateError(f"{path}: {refusal} ({exc})") from None
+
+
+def _is_checkpoint(data: bytes) -> bool:
+    """torch.save writes a zip archive with a data.pkl; np.savez (a ROS-free run's map) one without."""
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            return any(name.endswith("/data.pkl") for name in archive.namelist())
+    except zipfile.BadZipFile:
+        return False
 
 
 def _call(name: str, kind, **request):

@@ -15,7 +15,6 @@ file, a file with no map in it, or a state the mapper refuses.
 from __future__ import annotations
 
 import argparse
-import io
 import sys
 import zipfile
 from pathlib import Path
@@ -51,13 +50,11 @@ def load(mapper: str, path: Path) -> str:
 
 def filter_in(path: Path) -> bytes:
     """The filter alone, as ~set_state takes it, in what `save` wrote, in a ROS-free run's map or in a checkpoint."""
-    state = path.read_bytes()
     try:
         load_library()  # a missing library is not the file's fault
     except MapperLibraryError as exc:
         raise MapperStateError(str(exc)) from None
-    refusal = "not a mapper's state, a ROS-free run's map or a checkpoint"
-    if _is_checkpoint(state):
+    if _is_checkpoint(path):
         from rl_slam.agent.ddpg import CheckpointError, checkpoint_environment_state, load_checkpoint  # torch
 
         try:
@@ -67,16 +64,20 @@ def filter_in(path: Path) -> bytes:
         if state is None:
             raise MapperStateError(f"{path}: a checkpoint without a map (its run trained on the true map or none)")
         refusal = "the checkpoint's map is not a mapper's state"
+    else:
+        state = path.read_bytes()
+        refusal = "not a mapper's state, a ROS-free run's map or a checkpoint"
     try:
         return RbpfMap.filter_state(state)
     except MapperLibraryError as exc:
         raise MapperStateError(f"{path}: {refusal} ({exc})") from None
 
 
-def _is_checkpoint(data: bytes) -> bool:
-    """torch.save writes a zip archive with a data.pkl; np.savez (a ROS-free run's map) one without."""
+def _is_checkpoint(path: Path) -> bool:
+    """torch.save writes a zip archive with a data.pkl; np.savez (a ROS-free run's map) one without. Reads the
+    archive's directory alone: a checkpoint, replay buffer and all, is read once, by load_checkpoint."""
     try:
-        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        with zipfile.ZipFile(path) as archive:
             return any(name.endswith("/data.pkl") for name in archive.namelist())
     except zipfile.BadZipFile:
         return False

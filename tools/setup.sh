@@ -93,18 +93,23 @@ for candidate in "${RL_SLAM_PYTHON38:-}" "$(command -v python3.8 || true)" \
   if [ -n "$candidate" ] && is_python38 "$candidate"; then python38=$candidate; break; fi
 done
 venv38_dir=$rl_slam_venv38_dir
-if [ -n "$python38" ]; then
-  [ -x "$venv38_dir/bin/python" ] || { log "creating $venv38_dir ($python38)"; "$python38" -m venv "$venv38_dir"; }
-  pip38_stamp="$stamp_dir/pip38-$(sha1sum "$repo_dir/tools/requirements-py38.txt" | cut -c1-12)"
-  if [ ! -e "$pip38_stamp" ]; then
-    log "installing the Python 3.8 requirements"
-    "$venv38_dir/bin/python" -m pip install -qq -r "$repo_dir/tools/requirements-py38.txt"
-    touch "$pip38_stamp"
-  else
-    log "Python 3.8 requirements: already installed"
+# Optional, so a Python 3.8 that cannot make it (no ensurepip, a wheel missing from the index) does not stop the
+# set-up: it says so, leaves no half-made venv38 behind, and the test skips.
+make_venv38() {
+  if [ ! -x "$venv38_dir/bin/python" ]; then
+    log "creating $venv38_dir ($python38)"
+    "$python38" -m venv "$venv38_dir" || return 1
   fi
-else
+  local stamp="$stamp_dir/pip38-$(sha1sum "$repo_dir/tools/requirements-py38.txt" | cut -c1-12)"
+  if [ -e "$stamp" ]; then log "Python 3.8 requirements: already installed"; return 0; fi
+  log "installing the Python 3.8 requirements"
+  "$venv38_dir/bin/python" -m pip install -qq -r "$repo_dir/tools/requirements-py38.txt" && touch "$stamp"
+}
+if [ -z "$python38" ]; then
   log "no Python 3.8 here (RL_SLAM_PYTHON38, python3.8, pyenv): test_ros_free.py skips its Python 3.8 run"
+elif ! make_venv38; then
+  log "WARNING: no Python 3.8 environment from $python38 (above why); test_ros_free.py skips its Python 3.8 run"
+  rm -rf "$venv38_dir"
 fi
 
 # Catkin workspace around this checkout, configured with the venv's interpreter (not pyenv's python3).

@@ -51,7 +51,7 @@ def _torch_free_test_modules():
     return sorted(p for p in here.parent.glob("test_*.py") if p != here and p.name not in NEEDS_TORCH)
 
 
-@pytest.mark.skipif(not VENV38, reason="no Python 3.8 environment (tools/setup.sh makes one where it finds 3.8)")
+@pytest.mark.skipif(not VENV38, reason="no Python 3.8 environment (tools/setup.sh says why)")
 def test_torch_free_cores_pass_their_tests_on_python_3_8():
     # The two checks above read the code; this one runs it, on Noetic's interpreter with the last numpy, pybullet
     # and gymnasium releases for it (tools/requirements-py38.txt). Torch has no wheel for 3.8 here, so the agent's

@@ -1,9 +1,32 @@
-"""CPU time of processes, from Linux's /proc: where a run's time goes, process by process."""
+"""CPU time of processes, from Linux's /proc: where a run's time goes, process by process; and which CPU it ran on."""
 
 from __future__ import annotations
 
 import os
 from typing import Dict, Mapping, Optional
+
+# The vector extensions that set a learner's speed: one update of the default agent took 15.6-17.1 ms on an Intel CPU
+# with AMX, 23.3 and 37.7 ms on two AMD EPYC machines with AVX2 alone (README "Matrix products in bfloat16",
+# results/2026-12-24_train_launch_standard_run3/).
+_SPEED_FLAGS = ("avx2", "avx512f", "avx512_bf16", "amx_tile")
+
+
+def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
+    """The CPU as a run's timings need it named, e.g. "AMD EPYC (family 23, model 1; avx2)": its name, family and
+    model, and which of _SPEED_FLAGS it has; "unknown CPU" where there is no such file."""
+    try:
+        with open(cpuinfo) as stream:
+            first_cpu = stream.read().split("\n\n", 1)[0]
+    except OSError:
+        return "unknown CPU"
+    fields = {}
+    for line in first_cpu.splitlines():
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    flags = set(fields.get("flags", "").split())
+    vector = ", ".join(flag for flag in _SPEED_FLAGS if flag in flags) or "none of " + ", ".join(_SPEED_FLAGS)
+    return (f"{fields.get('model name', 'unknown CPU')} (family {fields.get('cpu family', '?')}, "
+            f"model {fields.get('model', '?')}; {vector})")
 
 
 def process_cpu_seconds(pid: int) -> Optional[float]:

@@ -66,6 +66,7 @@ class TrainLaunchTest(unittest.TestCase):
         for key in ("wall_time_s", "env_steps", "episodes", "steps_per_s", "time_breakdown", "seed", "reward",
                     "world"):
             self.assertIn(key, summary)
+        self.assertRegex(summary["cpu"], r"\(family \S+, model \S+; ")  # which CPU set the pace
         for key in ("success_ratio", "actions_mean", "actions_std", "collisions", "timeouts"):
             self.assertIn(key, summary["eval"])
         # CPU seconds of every node while training.

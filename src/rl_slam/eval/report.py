@@ -17,6 +17,7 @@ import csv
 import dataclasses
 import json
 import math
+import os
 import platform
 import re
 import subprocess
@@ -25,6 +26,8 @@ from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+
+from rl_slam.process_cpu import cpu_model
 
 REWARDS = ("standard", "shaped")
 SHAPING_MAPS = {"rbpf": "the live map of the RBPF mapper core (`RbpfMap`, config/mapper.yaml)",
@@ -341,11 +344,7 @@ def machine_lines() -> List[str]:
             versions[module] = metadata.version(module)
         except metadata.PackageNotFoundError:
             versions[module] = "not installed"
-    cpu = "unknown CPU"
-    cpuinfo = Path("/proc/cpuinfo")
-    if cpuinfo.is_file():
-        names = re.findall(r"^model name\s*:\s*(.+)$", cpuinfo.read_text(), re.M)
-        cpu = f"{len(names)} x {names[0]}" if names else cpu
+    cpu = f"{os.cpu_count()} x {cpu_model()}"
     debian = Path("/etc/debian_version")
     system = f"{platform.system()} {platform.release()}" + (
         f", Debian {debian.read_text().strip()}" if debian.is_file() else "")

@@ -26,7 +26,7 @@ from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.graph import local_node_pids
 from rl_slam.nodes.ros_env import RosNavEnv
-from rl_slam.process_cpu import CpuMeter
+from rl_slam.process_cpu import CpuMeter, cpu_model
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams
@@ -173,7 +173,7 @@ def main() -> None:
                **evaluations, "validations": counters["validations"], "validated": counters.get("validated"),
                "actor": str(output_dir / "actor.pt"),
                "plots": [str(x) for x in plots],
-               "git": _git_sha(), "machine": platform.platform(), "torch": torch.__version__}
+               "git": _git_sha(), "machine": platform.platform(), "cpu": cpu_model(), "torch": torch.__version__}
     write_json(output_dir / "summary.json", summary)
     actions = ("%.1f +- %.1f actions" % (evaluation["actions_mean"], evaluation["actions_std"])
                if evaluation["actions_mean"] is not None else "no success")

@@ -478,11 +478,13 @@ def test_params_file_overrides_and_rejects_unknown_keys(tmp_path):
 
 def test_ddpg_learns_pendulum():
     """The learning machinery end to end on a task DDPG is known to solve: the swing-up torque is the actor's
-    tanh head (x 2 N m). A random policy scores about -1,200 per episode, a solved one about -150."""
+    tanh head (x 2 N m). A random policy scores about -1,200 per episode, a solved one about -150. With 128-unit
+    networks the last five episodes scored -256 on average (agent seed 0) and -99 (seed 1), in 50 s on a slow
+    machine, where 256-unit ones took 2.5 times as long."""
     import gymnasium
 
     env = gymnasium.make("Pendulum-v1")
-    agent = DDPGAgent(3, DDPGParams(hidden_units=256, tau=0.005, critic_weight_decay=0.0, learning_starts=1000,
+    agent = DDPGAgent(3, DDPGParams(hidden_units=128, tau=0.005, critic_weight_decay=0.0, learning_starts=1000,
                                     replay_size=50000), seed=0)
     returns = []
     for episode in range(40):

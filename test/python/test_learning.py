@@ -18,11 +18,12 @@ ROOM = parse_world({"size": [3, 3]}, "empty")
 EPISODE = EpisodeParams(goal_tolerance=0.3, min_goal_distance=0.5, max_steps=150)
 EVALUATION_EPISODES = 50
 RANDOM_POLICY_BOUND = 15
-"""Random driving reached 1-6 of the 50 goals (generator seeds 0-4); 64-unit networks that learned to stand still
-2-8. After this test's training with agent seed 0 the delivered policy reached 48 with Debian 12's torch wheel, 49
-with Debian 13's torch on OpenBLAS, and 34 inside Debian 13's whole suite (other numerics, another run). Seeds 1 and 2
-reached 24 and 43 (Debian 12), 18 and 5 (Debian 13): 30k steps are where learning begins, so the test asks of its
-seed more than random driving reaches, not a level of skill."""
+"""Random driving reached 1-6 of the 50 goals (generator seeds 0-4); 64-unit networks that learned to stand still (with
+the shipped learning rates) 2-8. With the settings below and agent seed 0 the delivered policy reached 20, 45 and 46
+of 50 goals after about 7.5k, 10k and 12.5k steps (45 at this test's 12k); seed 1 reached 6, 12 and 42 there, seed 2
+2, 6 and 5: 12k steps are where learning has begun for most seeds, so the test asks of its seed more than random
+driving reaches, not a level of skill. (With the shipped learning rates seed 0 reached 4 after 15k steps and 48 after
+30k, which took 8 minutes on a slower machine.)"""
 
 
 def reached_goals(act) -> int:
@@ -40,11 +41,14 @@ def reached_goals(act) -> int:
 
 def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
     configure_torch()
-    # The shipped variant with smaller networks and an earlier start, so that 30k steps take about two minutes.
-    params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500)
+    # The shipped variant with smaller networks, an earlier start, the critic's learning rate for the actor too and
+    # a policy average over its last ~1000 updates (the shipped ~5000 lag far behind in a run this short), so that
+    # it learns within 12k steps: two minutes on a machine where an update of these networks costs 10 ms.
+    params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500,
+                         actor_lr=1e-3, policy_average_tau=1e-3)
     agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))
     train(NavEnv(ROOM, episode=EPISODE, seed=0), agent, 10**9, tmp_path, 0, log=lambda line: None,
-          max_env_steps=30_000)
+          max_env_steps=12_000)
     rng = np.random.default_rng(0)
     random_policy = reached_goals(lambda observation: rng.uniform([0.0, -1.0], [1.0, 1.0]))
     policy = policy_agent(params, agent.policy_state_dict())  # what training delivers (actor.pt)

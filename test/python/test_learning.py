@@ -20,10 +20,10 @@ EVALUATION_EPISODES = 50
 RANDOM_POLICY_BOUND = 15
 """Random driving reached 1-6 of the 50 goals (generator seeds 0-4); 64-unit networks that learned to stand still (with
 the shipped learning rates) 2-8. With the settings below and agent seed 0 the delivered policy reached 20, 45 and 46
-of 50 goals after about 7.5k, 10k and 12.5k steps (45 at this test's 12k); seed 1 reached 6, 12 and 42 there, seed 2
-2, 6 and 5: 12k steps are where learning has begun for most seeds, so the test asks of its seed more than random
-driving reaches, not a level of skill. (With the shipped learning rates seed 0 reached 4 after 15k steps and 48 after
-30k, which took 8 minutes on a slower machine.)"""
+of 50 goals after about 7.5k, 10k and 12.5k steps (45 at this test's 12k); after about 12k steps seeds 1 to 5 reached
+42, 11, 38, 46 and 48 (seed 2 still 9 after 24k): 12k steps are where learning has begun for most seeds, so the test
+asks of its seed more than random driving reaches, not a level of skill. (With the shipped learning rates seed 0
+reached 4 after 15k steps and 48 after 30k, which took 8 minutes on a slower machine.)"""
 
 
 def reached_goals(act) -> int:

@@ -3,17 +3,19 @@
 from __future__ import annotations
 
 import os
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Sequence
 
 # The vector extensions that set a learner's speed: one update of the default agent took 15.6-17.1 ms on an Intel CPU
 # with AMX, 23.3 and 37.7 ms on two AMD EPYC machines with AVX2 alone (README "Matrix products in bfloat16",
 # results/2026-12-24_train_launch_standard_run3/).
 _SPEED_FLAGS = ("avx2", "avx512f", "avx512_bf16", "amx_tile")
+_ARM_SPEED_FLAGS = ("asimd", "sve", "bf16", "i8mm")  # their counterparts on a 64-bit ARM CPU
 
 
 def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
     """The CPU as a run's timings need it named, e.g. "AMD EPYC (family 23, model 1; avx2)": its name, family and
-    model, and which of _SPEED_FLAGS it has; "unknown CPU" where there is no such file."""
+    model, and which of _SPEED_FLAGS it has; on a 64-bit ARM CPU, which has no name there, its implementer and part
+    codes and which of _ARM_SPEED_FLAGS it has; "unknown CPU" where there is no such file."""
     try:
         with open(cpuinfo) as stream:
             first_cpu = stream.read().split("\n\n", 1)[0]
@@ -23,10 +25,16 @@ def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
     for line in first_cpu.splitlines():
         key, _, value = line.partition(":")
         fields.setdefault(key.strip(), value.strip())
-    flags = set(fields.get("flags", "").split())
-    vector = ", ".join(flag for flag in _SPEED_FLAGS if flag in flags) or "none of " + ", ".join(_SPEED_FLAGS)
+    if "model name" not in fields and "CPU implementer" in fields:
+        return (f"ARM CPU (implementer {fields['CPU implementer']}, part {fields.get('CPU part', '?')}; "
+                f"{_which(fields.get('Features', ''), _ARM_SPEED_FLAGS)})")
     return (f"{fields.get('model name', 'unknown CPU')} (family {fields.get('cpu family', '?')}, "
-            f"model {fields.get('model', '?')}; {vector})")
+            f"model {fields.get('model', '?')}; {_which(fields.get('flags', ''), _SPEED_FLAGS)})")
+
+
+def _which(flags: str, wanted: Sequence[str]) -> str:
+    present = set(flags.split())
+    return ", ".join(flag for flag in wanted if flag in present) or "none of " + ", ".join(wanted)
 
 
 def process_cpu_seconds(pid: int) -> Optional[float]:

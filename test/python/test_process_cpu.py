@@ -60,3 +60,11 @@ def test_the_cpu_is_named_with_the_vector_extensions_that_set_a_learners_speed(t
     old = _cpuinfo(tmp_path, "Old", 6, 15, "fpu sse2")
     assert cpu_model(old).endswith("; none of avx2, avx512f, avx512_bf16, amx_tile)")
     assert cpu_model(str(tmp_path / "missing")) == "unknown CPU"
+
+
+def test_an_arm_cpu_is_named_by_its_implementer_and_part(tmp_path):
+    block = ("processor\t: {n}\nBogoMIPS\t: 50.00\nFeatures\t: fp asimd evtstrm aes crc32 atomics bf16 i8mm\n"
+             "CPU implementer\t: 0x41\nCPU architecture: 8\nCPU variant\t: 0x1\nCPU part\t: 0xd0c\n")
+    path = tmp_path / "cpuinfo"
+    path.write_text("\n".join(block.format(n=n) for n in range(2)))  # an aarch64 machine's fields
+    assert cpu_model(str(path)) == "ARM CPU (implementer 0x41, part 0xd0c; asimd, bf16, i8mm)"

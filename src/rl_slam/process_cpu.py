@@ -33,6 +33,7 @@ def cpu_model(cpuinfo: str = "/proc/cpuinfo") -> str:
 
 
 def _which(flags: str, wanted: Sequence[str]) -> str:
+    """Those of `wanted` that the space-separated `flags` list, in `wanted`'s order."""
     present = set(flags.split())
     return ", ".join(flag for flag in wanted if flag in present) or "none of " + ", ".join(wanted)
 

@@ -129,11 +129,11 @@ class MoveBaseActionTest(unittest.TestCase):
 
     def test_beside_a_free_driving_bridge_the_server_falls_back_to_the_papers_tolerance(self):
         with free_driving_bridge_parameter():
-            # Unbuffered: rospy writes its log lines to stdout without a flush, so a pipe would hold the first one
-            # (the test waited until its time limit where PYTHONUNBUFFERED was not set already).
+            # Without PYTHONUNBUFFERED, which CI sets and a bare machine does not: the node's own line buffering
+            # (rl_slam.nodes.start) must hand over its first log line, which rospy writes without a flush.
             server = subprocess.Popen(["rosrun", "rl_slam", "move_base_server_node", "__ns:=tolerance_check"],
                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                      env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                                      env={k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"})
             try:
                 started = next(line for line in server.stdout if "move_base_server:" in line)
             finally:

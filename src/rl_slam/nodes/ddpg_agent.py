@@ -26,6 +26,7 @@ from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.graph import local_node_pids
 from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import CpuMeter, cpu_model
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -92,7 +93,7 @@ def _git_sha() -> str:
 
 
 def main() -> None:
-    rospy.init_node("ddpg_agent")
+    init_node("ddpg_agent")
     try:
         p = ros_params.load(AgentNodeParams, "~", nested=("ddpg",))
         ddpg = ros_params.load(DDPGParams, "~ddpg", defaults=load_params(p.config or None))

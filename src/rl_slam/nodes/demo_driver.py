@@ -16,6 +16,7 @@ from sensor_msgs.msg import LaserScan
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes.geometry import planar_pose
+from rl_slam.nodes.start import init_node
 
 
 class DemoDriverNode:
@@ -81,6 +82,6 @@ class DemoDriverNode:
 
 
 def main() -> None:
-    rospy.init_node("demo_driver")
+    init_node("demo_driver")
     DemoDriverNode()
     rospy.spin()

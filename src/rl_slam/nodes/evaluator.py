@@ -37,6 +37,7 @@ from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
 from rl_slam.eval.targets import TargetList, TargetPair, targets_for
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.start import init_node
 from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import OdometryNoise
 from rl_slam.sim.robot import RobotModel, get_robot
@@ -285,7 +286,7 @@ def _bridge_odometry() -> str:
 
 
 def main() -> None:
-    rospy.init_node("evaluator")
+    init_node("evaluator")
     started = time.monotonic()
     try:
         params = ros_params.load(EvaluatorParams, "~")

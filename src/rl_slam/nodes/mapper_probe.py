@@ -24,6 +24,7 @@ from rl_slam.eval.pose_error import PoseErrorLog
 from rl_slam.msg import MapCorrection
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.nodes.graph import local_node_pids
+from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import process_cpu_seconds
 
 SILENCE_S = 5.0
@@ -40,7 +41,7 @@ def main() -> int:
     if not rosgraph.is_master_online():
         print(f"mapper_probe: no ROS master at {rosgraph.get_master_uri()}", file=sys.stderr)
         return 1
-    rospy.init_node("mapper_probe", anonymous=True)
+    init_node("mapper_probe", anonymous=True)
     pid = local_node_pids().get(args.mapper.lstrip("/"))
     if pid is None:
         print(f"mapper_probe: no node '{args.mapper}' on this machine", file=sys.stderr)

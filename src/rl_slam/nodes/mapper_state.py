@@ -24,6 +24,7 @@ import rospy
 
 from rl_slam.atomic_file import write_atomically
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap, load_library
+from rl_slam.nodes.start import init_node
 from rl_slam.srv import GetMapperState, SetMapperState
 
 SERVICE_WAIT_S = 5.0
@@ -100,7 +101,7 @@ def main() -> int:
     if not rosgraph.is_master_online():
         print(f"mapper_state: no ROS master at {rosgraph.get_master_uri()}", file=sys.stderr)
         return 1
-    rospy.init_node("mapper_state", anonymous=True, disable_signals=True)
+    init_node("mapper_state", anonymous=True, disable_signals=True)
     try:
         print("mapper_state: " + (save if args.action == "save" else load)(args.mapper, args.file))
     except (MapperStateError, OSError) as exc:

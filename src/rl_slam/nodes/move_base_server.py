@@ -39,6 +39,7 @@ from rl_slam.eval.runner import load_actor
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.geometry import planar_pose
+from rl_slam.nodes.start import init_node
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import Pose2D
@@ -274,7 +275,7 @@ class MoveBaseServerNode:
 
 
 def main() -> None:
-    rospy.init_node("move_base")
+    init_node("move_base")
     try:
         bridge_tolerance = float(rospy.get_param("sim_bridge/episode/goal_tolerance", EpisodeParams.goal_tolerance))
         params = ros_params.load(MoveBaseServerParams, "~",

@@ -36,6 +36,7 @@ from rl_slam.eval.goal_execution import SUCCEEDED
 from rl_slam.eval.runner import load_actor
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.geometry import quaternion_yaw
+from rl_slam.nodes.start import init_node
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.odometry import Pose2D
 from rl_slam.sim.robot import get_robot
@@ -306,7 +307,7 @@ def _rotation_matrix(q) -> np.ndarray:
 
 
 def main() -> None:
-    rospy.init_node("policy_navigator")
+    init_node("policy_navigator")
     try:
         params = ros_params.load(PolicyNavigatorParams, "~")
         if not params.policy:

@@ -19,6 +19,7 @@ import tf2_ros
 from rl_slam.msg import EpisodeStatus, MapCorrection, MapPosterior, RewardTerms
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.geometry import quaternion_yaw
+from rl_slam.nodes.start import init_node
 from rl_slam.reward.params import RewardParams
 from rl_slam.reward.reward_fn import compute_reward, occupied_cells_in_view
 from rl_slam.sim.odometry import compose
@@ -182,7 +183,7 @@ def _poll(ready: Callable[[], bool], timeout_s: float) -> Optional[float]:
 
 
 def main() -> None:
-    rospy.init_node("reward_server")
+    init_node("reward_server")
     try:
         RewardServerNode()
     except (ros_params.ParamError, ValueError) as exc:

@@ -23,6 +23,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.start import init_node
 from rl_slam.sim.episodes import EpisodeError
 from rl_slam.sim.lidar import AGENT_LIDAR, MAPPER_LIDAR, LidarParams
 from rl_slam.sim.navigation import EpisodeParams, NavigationSim, Outcome
@@ -371,7 +372,7 @@ def _markers(nav: NavigationSim, params: BridgeParams) -> MarkerArray:
 
 
 def main() -> None:
-    rospy.init_node("sim_bridge")
+    init_node("sim_bridge")
     try:
         node = SimBridgeNode()
     except (WorldError, ros_params.ParamError, ValueError) as exc:

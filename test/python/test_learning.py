@@ -24,6 +24,10 @@ of 50 goals after about 7.5k, 10k and 12.5k steps (45 at this test's 12k); after
 42, 11, 38, 46 and 48 (seed 2 still 9 after 24k): 12k steps are where learning has begun for most seeds, so the test
 asks of its seed more than random driving reaches, not a level of skill. (With the shipped learning rates seed 0
 reached 4 after 15k steps and 48 after 30k, which took 8 minutes on a slower machine.)"""
+TRAINING_STAGES = (12_000, 24_000)
+"""Steps after which the delivered policy is judged. Most runs pass after the first; one that has not learned yet
+trains on from its checkpoint to the second: Debian 13's torch gives another run each time, and seed 0 reached 3, 50
+and 39 of 50 goals there after 12k steps in three runs, and 41-48 from 11.5k to 17.5k steps in a fourth."""
 
 
 def reached_goals(act) -> int:
@@ -43,16 +47,19 @@ def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
     configure_torch()
     # The shipped variant with smaller networks, an earlier start, the critic's learning rate for the actor too and
     # a policy average over its last ~1000 updates (the shipped ~5000 lag far behind in a run this short), so that
-    # it learns within 12k steps: two minutes on a machine where an update of these networks costs 10 ms.
+    # it learns within 12k steps (TRAINING_STAGES): two minutes where an update of these networks costs 10 ms.
     params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500,
                          actor_lr=1e-3, policy_average_tau=1e-3)
     agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))
-    train(NavEnv(ROOM, episode=EPISODE, seed=0), agent, 10**9, tmp_path, 0, log=lambda line: None,
-          max_env_steps=12_000)
     rng = np.random.default_rng(0)
     random_policy = reached_goals(lambda observation: rng.uniform([0.0, -1.0], [1.0, 1.0]))
-    policy = policy_agent(params, agent.policy_state_dict())  # what training delivers (actor.pt)
-    trained_policy = reached_goals(lambda observation: policy.act(observation, explore=False))
     assert random_policy <= RANDOM_POLICY_BOUND  # the task is not trivial: random driving mostly crashes
+    env = NavEnv(ROOM, episode=EPISODE, seed=0)
+    for stage, steps in enumerate(TRAINING_STAGES):
+        train(env, agent, 10**9, tmp_path, 0, resume=stage > 0, log=lambda line: None, max_env_steps=steps)
+        policy = policy_agent(params, agent.policy_state_dict())  # what training delivers (actor.pt)
+        trained_policy = reached_goals(lambda observation: policy.act(observation, explore=False))
+        if trained_policy > RANDOM_POLICY_BOUND:
+            break
     assert trained_policy > RANDOM_POLICY_BOUND, (f"trained policy reached {trained_policy} of {EVALUATION_EPISODES} "
-                                                  f"goals, random driving {random_policy}")
+                                                  f"goals after {steps} steps, random driving {random_policy}")

@@ -60,6 +60,45 @@ else
   log "Debian packages: already installed"
 fi
 
+# Python 3.8, the interpreter of Noetic's robots, where this machine has one (Debian packages none; pyenv may):
+# a second venv, without ROS or torch, in which test_ros_free.py runs the torch-free cores' tests.
+is_python38() { "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 8))' 2>/dev/null; }
+python38=""
+for candidate in "${RL_SLAM_PYTHON38:-}" "$(command -v python3.8 || true)" \
+                 "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8.*/bin/python3.8; do
+  if [ -n "$candidate" ] && is_python38 "$candidate"; then python38=$candidate; break; fi
+done
+venv38_dir=$rl_slam_venv38_dir
+# Optional, so a Python 3.8 that cannot make it (no ensurepip, a wheel missing from the index) does not stop the
+# set-up: it says so, leaves no half-made venv38 behind, and the test skips.
+make_venv38() {
+  if [ ! -x "$venv38_dir/bin/python" ]; then
+    log "creating $venv38_dir ($python38)"
+    "$python38" -m venv "$venv38_dir" || return 1
+  fi
+  local stamp="$stamp_dir/pip38-$(sha1sum "$repo_dir/tools/requirements-py38.txt" | cut -c1-12)"
+  if [ -e "$stamp" ]; then log "Python 3.8 requirements: already installed"; return 0; fi
+  log "installing the Python 3.8 requirements"
+  "$venv38_dir/bin/python" -m pip install -qq -r "$repo_dir/tools/requirements-py38.txt" && touch "$stamp"
+}
+setup_venv38() {
+  if [ -z "$python38" ]; then
+    log "no Python 3.8 here (RL_SLAM_PYTHON38, python3.8, pyenv): test_ros_free.py skips its Python 3.8 run"
+  elif ! make_venv38; then
+    log "WARNING: no Python 3.8 environment from $python38 (above why); test_ros_free.py skips its Python 3.8 run"
+    rm -rf "$venv38_dir"
+  fi
+}
+# In the background, beside the main environment's installs below: each pip keeps one core busy (54 s and 92 s
+# from nothing here). Its lines come out when it is done. In a process group of its own (set -m), so that a set-up
+# that fails or is interrupted stops its pip too; the next run completes what it left.
+venv38_log="$rl_slam_state_dir/venv38.log"
+set -m
+setup_venv38 >"$venv38_log" 2>&1 &
+venv38_pid=$!
+set +m
+trap 'kill -- -"$venv38_pid" 2>/dev/null || true' EXIT
+
 # Python environment on the system interpreter, which is the one Debian's ROS is built for.
 if [ ! -x "$venv_dir/bin/python" ]; then
   log "creating $venv_dir (system site packages, so rospy and the msgs are visible)"
@@ -84,33 +123,9 @@ else
   log "Python requirements: already installed"
 fi
 
-# Python 3.8, the interpreter of Noetic's robots, where this machine has one (Debian packages none; pyenv may):
-# a second venv, without ROS or torch, in which test_ros_free.py runs the torch-free cores' tests.
-is_python38() { "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 8))' 2>/dev/null; }
-python38=""
-for candidate in "${RL_SLAM_PYTHON38:-}" "$(command -v python3.8 || true)" \
-                 "${PYENV_ROOT:-$HOME/.pyenv}"/versions/3.8.*/bin/python3.8; do
-  if [ -n "$candidate" ] && is_python38 "$candidate"; then python38=$candidate; break; fi
-done
-venv38_dir=$rl_slam_venv38_dir
-# Optional, so a Python 3.8 that cannot make it (no ensurepip, a wheel missing from the index) does not stop the
-# set-up: it says so, leaves no half-made venv38 behind, and the test skips.
-make_venv38() {
-  if [ ! -x "$venv38_dir/bin/python" ]; then
-    log "creating $venv38_dir ($python38)"
-    "$python38" -m venv "$venv38_dir" || return 1
-  fi
-  local stamp="$stamp_dir/pip38-$(sha1sum "$repo_dir/tools/requirements-py38.txt" | cut -c1-12)"
-  if [ -e "$stamp" ]; then log "Python 3.8 requirements: already installed"; return 0; fi
-  log "installing the Python 3.8 requirements"
-  "$venv38_dir/bin/python" -m pip install -qq -r "$repo_dir/tools/requirements-py38.txt" && touch "$stamp"
-}
-if [ -z "$python38" ]; then
-  log "no Python 3.8 here (RL_SLAM_PYTHON38, python3.8, pyenv): test_ros_free.py skips its Python 3.8 run"
-elif ! make_venv38; then
-  log "WARNING: no Python 3.8 environment from $python38 (above why); test_ros_free.py skips its Python 3.8 run"
-  rm -rf "$venv38_dir"
-fi
+wait "$venv38_pid"
+trap - EXIT
+cat "$venv38_log"
 
 # Catkin workspace around this checkout, configured with the venv's interpreter (not pyenv's python3).
 mkdir -p "$workspace_dir/src"

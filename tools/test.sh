@@ -14,8 +14,12 @@ trap 'rm -rf "$ROS_HOME"' EXIT
 
 cd "$rl_slam_workspace_dir"
 rm -rf build/test_results
-# -j1: test targets run one after the other, so that each runner's output stays in one piece.
-catkin_make run_tests -DPYTHON_EXECUTABLE="$rl_slam_venv_dir/bin/python" -j1 2>&1 |
+# The gtest executables first, on both cores (a build error stops here, in full).
+catkin_make tests -DPYTHON_EXECUTABLE="$rl_slam_venv_dir/bin/python" -j2 >build/tests_build.log 2>&1 ||
+  { tail -n 40 build/tests_build.log; echo "test.sh: building the tests failed, full log: $PWD/build/tests_build.log" >&2; exit 1; }
+# Two test targets at a time, each one's output in one piece when it ends (--output-sync): pytest's two workers
+# keep both cores busy, a rostest about one, so the ROS tests run beside pytest instead of after it.
+catkin_make run_tests -DPYTHON_EXECUTABLE="$rl_slam_venv_dir/bin/python" -j2 --output-sync=target 2>&1 |
   grep -v -e '^-- ' -e '^\[ *[0-9]*%\]' -e '^Scanning' -e '^Built target' || true
 echo
 catkin_test_results build/test_results --all | grep -v -e '^Skipping' -e '^$' || true

@@ -10,6 +10,6 @@ export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
 # The Python 3.8 environment, where tools/setup.sh made one: test_ros_free.py runs the cores' tests in it.
 if [ -x "$rl_slam_venv38_dir/bin/python" ]; then export RL_SLAM_VENV38="$rl_slam_venv38_dir"; fi
 # One BLAS thread. torch keeps to one of its own (configure_torch), but an OpenBLAS built with threads (numpy's
-# wheel; Debian 13's torch where libopenblas0-pthread is installed) starts a thread per core that torch does not
-# govern: on a busy 2-core machine an update then took 5x longer (README "What the set-up does").
+# wheel; the libopenblas0-pthread that Debian 13's torch multiplies through) starts a thread per core that torch
+# does not govern: on a busy 2-core machine an update then took 5x longer (README "What the set-up does").
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"

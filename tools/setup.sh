@@ -45,9 +45,10 @@ apt_packages=(
 )
 if [ "$debian_major" = 13 ]; then
   # Python 3.13 has no torch wheel here: Debian's CPU torch. It multiplies through libblas.so.3, which without a
-  # recommended package is the reference BLAS (an update 16x slower); OpenBLAS's serial build keeps the one thread
-  # per process that configure_torch() sets.
-  apt_packages+=(python3-torch libopenblas0-serial)
+  # recommended package is the reference BLAS (an update 16x slower). OpenBLAS's pthread build, not its serial
+  # one: training multiplies on two threads at once, and the serial build then gave wrong products (6 of 40,000,
+  # off by up to 62; the pthread build none of 200,000). tools/env.sh keeps it to one thread per caller.
+  apt_packages+=(python3-torch libopenblas0-pthread)
 fi
 apt_stamp="$stamp_dir/apt-$(printf '%s\n' "${apt_packages[@]}" | sha1sum | cut -c1-12)"
 if [ ! -e "$apt_stamp" ]; then

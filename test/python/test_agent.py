@@ -3,6 +3,7 @@ import math
 import os
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +27,9 @@ SMALL = DDPGParams(hidden_units=32, replay_size=500, batch_size=16, learning_sta
 
 
 def test_the_set_up_environment_keeps_blas_to_one_thread():
-    """A threaded OpenBLAS (numpy's wheel; Debian 13's torch with libopenblas0-pthread) starts a thread per core
-    that configure_torch() does not govern; tools/env.sh, which the README's commands source, stops it."""
+    """A threaded OpenBLAS (numpy's wheel; Debian 13's libopenblas0-pthread, through which its torch multiplies)
+    starts a thread per core that configure_torch() does not govern; tools/env.sh, which the README's commands
+    source, stops it."""
     environment = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     count = "import os, numpy, torch; print(len(os.listdir('/proc/self/task')))"
     shell = subprocess.run(["bash", "-c", f'source "{ENV_SH}" && exec python3 -c "{count}"'],
@@ -35,6 +37,33 @@ def test_the_set_up_environment_keeps_blas_to_one_thread():
     if shell.returncode != 0:
         pytest.skip(f"tools/env.sh needs the set-up's workspace: {shell.stderr.strip()[-200:]}")
     assert shell.stdout.split()[-1] == "1"
+
+
+def test_two_threads_multiplying_at_once_get_the_products_one_thread_gets():
+    """Training multiplies on two threads at once: the learner's gradient steps beside the next batch's targets
+    (rl_slam.agent.train). Debian 13's serial OpenBLAS build is not safe for that: 6 of 40,000 of these products
+    came out wrong, by up to 62, and two runs of the same seed parted after 4k-6k steps; its pthread build, which
+    the set-up installs, gave none wrong in 200,000."""
+    generator = torch.Generator().manual_seed(0)
+    shapes = [((64, 44), (44, 128)), ((64, 130), (130, 128)), ((128, 64), (64, 130)), ((64, 128), (128, 128)),
+              ((128, 64), (64, 44)), ((64, 128), (128, 2))]  # the 128-unit networks' products at batch 64
+    factors = [(torch.randn(a, generator=generator), torch.randn(b, generator=generator)) for a, b in shapes]
+    alone = [a @ b for a, b in factors]
+    wrong = []
+
+    def multiply(offset):
+        configure_torch()
+        for i in range(20_000):
+            k = (i + offset) % len(factors)
+            if not torch.equal(factors[k][0] @ factors[k][1], alone[k]):
+                wrong.append(shapes[k])
+
+    threads = [threading.Thread(target=multiply, args=(offset,)) for offset in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not wrong, f"{len(wrong)} of 40,000 products differ from the same product on one thread: {wrong[:3]}"
 
 
 def test_configured_torch_leaves_numpy_no_subnormal_warning():

@@ -14,7 +14,7 @@ trap 'rm -rf "$ROS_HOME"' EXIT
 
 cd "$rl_slam_workspace_dir"
 rm -rf build/test_results
-# The gtest executables first, on both cores (a build error stops here, in full).
+# The gtest executables first, on both cores (a build error stops here, with its log's tail).
 catkin_make tests -DPYTHON_EXECUTABLE="$rl_slam_venv_dir/bin/python" -j2 >build/tests_build.log 2>&1 ||
   { tail -n 40 build/tests_build.log; echo "test.sh: building the tests failed, full log: $PWD/build/tests_build.log" >&2; exit 1; }
 # Two test targets at a time, each one's output in one piece when it ends (--output-sync): pytest's two workers

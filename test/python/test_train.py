@@ -197,6 +197,24 @@ def test_the_validation_worker_drives_a_policy_at_its_speeds_as_run_episodes_doe
     assert in_worker == in_process
 
 
+def test_a_training_script_that_leaves_its_environment_open_ends_without_an_error(tmp_path):
+    """The simulator's client disconnected in __del__, which on Python 3.13 ran after pybullet's module had been torn
+    down: `Exception ignored in: <function DirectClient.__del__ ...>` ended such a script's output."""
+    script = textwrap.dedent(f"""
+        from pathlib import Path
+        from rl_slam.agent.ddpg import DDPGAgent
+        from rl_slam.agent.params import DDPGParams
+        from rl_slam.agent.train import train
+        from rl_slam.env.nav_env import NavEnv
+        from rl_slam.sim.world import parse_world
+        env = NavEnv(parse_world({{"size": [3, 3]}}, "empty"), seed=0)
+        agent = DDPGAgent(44, DDPGParams(hidden_units=16, batch_size=16, learning_starts=64), seed=0)
+        train(env, agent, 10**9, Path({str(tmp_path)!r}), 0, log=lambda line: None, max_env_steps=100)
+        """)
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "Exception ignored" not in result.stderr, result.stderr[-2000:]
+
+
 def test_the_validation_worker_ends_when_the_training_process_is_killed(tmp_path):
     """A killed run cannot close its validator: before, its worker waited for work for ever (seen: an hour)."""
     training = textwrap.dedent(f"""

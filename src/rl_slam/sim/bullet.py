@@ -10,6 +10,7 @@ import ctypes
 import functools
 import os
 import sys
+import weakref
 from types import BuiltinFunctionType, ModuleType
 
 
@@ -40,10 +41,12 @@ class DirectClient:
     """A headless physics server; pybullet's functions called as its methods act on it."""
 
     def __init__(self) -> None:
-        self._pid = os.getpid()
         self.id = pybullet.connect(pybullet.DIRECT)
         if self.id < 0:
             raise RuntimeError("pybullet could not start a physics server")
+        # Once the client is collected, or at interpreter exit while pybullet is still whole (a __del__ could run
+        # after Python 3.13 had torn the module down, and printed an error at the end of a training script).
+        self._finalizer = weakref.finalize(self, _disconnect_in, os.getpid(), self.id)
 
     def __getattr__(self, name: str):
         function = getattr(pybullet, name)
@@ -53,12 +56,14 @@ class DirectClient:
 
     def disconnect(self) -> None:
         if self.id >= 0:
+            self._finalizer.detach()
             pybullet.disconnect(physicsClientId=self.id)
             self.id = -1
 
-    def __del__(self) -> None:
-        if self._pid == os.getpid():  # a forked child's copy must not end its parent's server
-            try:
-                self.disconnect()
-            except pybullet.error:  # already gone at interpreter exit
-                pass
+
+def _disconnect_in(pid: int, client_id: int) -> None:
+    if os.getpid() == pid:  # a forked child's copy must not end its parent's server
+        try:
+            pybullet.disconnect(physicsClientId=client_id)
+        except pybullet.error:  # already gone
+            pass

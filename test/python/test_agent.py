@@ -63,7 +63,9 @@ def test_two_threads_multiplying_at_once_get_the_products_one_thread_gets():
         thread.start()
     for thread in threads:
         thread.join()
-    assert not wrong, f"{len(wrong)} of 40,000 products differ from the same product on one thread: {wrong[:3]}"
+    assert not wrong, (f"{len(wrong)} of 40,000 products differ from the same product on one thread: {wrong[:3]} "
+                       "(Debian 13's serial OpenBLAS does this: select the pthread build, README 'What the set-up "
+                       "does')")
 
 
 def test_configured_torch_leaves_numpy_no_subnormal_warning():

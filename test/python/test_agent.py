@@ -1,3 +1,4 @@
+import copy
 import dataclasses
 import math
 import os
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from torch import nn
 
 from rl_slam.agent.ddpg import CHECKPOINT_FORMAT, CheckpointError, DDPGAgent, configure_torch, save_atomically
 from rl_slam.agent.networks import Actor, Critic
@@ -425,6 +427,21 @@ def test_td3_options_delay_the_actor_and_checkpoint_the_twin_critic(tmp_path):
     assert torch.equal(restored.twin_critic.head.weight, agent.twin_critic.head.weight)
     assert agent.update()["critic_loss"] == restored.update()["critic_loss"]  # target noise restored too
 
+
+
+def test_the_twin_critic_learning_on_its_own_thread_takes_the_step_it_would_take_alone():
+    params = dataclasses.replace(SMALL, twin_critics=True, critic_layer_norm=True, policy_delay=1)
+    agent = DDPGAgent(44, params, seed=0)
+    fill(agent)
+    prepared = agent.prepare_update()
+    alone = copy.deepcopy(agent.twin_critic)
+    alone_optimizer = torch.optim.Adam(alone.parameters(), **agent.twin_critic_optimizer.defaults)
+    alone_optimizer.load_state_dict(agent.twin_critic_optimizer.state_dict())
+    nn.functional.mse_loss(alone(prepared.states, prepared.actions), prepared.target_q).backward()
+    alone_optimizer.step()
+    agent.learn_from(prepared)  # the critic's and the actor's steps meanwhile on this thread
+    assert all(torch.equal(a, b) for a, b in zip(alone.parameters(), agent.twin_critic.parameters()))
+    assert agent.twin_critic_cpu_s > 0
 
 def test_saturation_penalty_pulls_saturated_heads_back():
     def preactivation_after_updates(penalty):

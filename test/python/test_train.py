@@ -57,7 +57,7 @@ def test_training_writes_one_csv_row_per_episode_a_checkpoint_and_tensorboard_ev
     assert int(rows[-1]["env_steps"]) == counters["env_steps"]
     assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_cpu", "learner_targets",
                                        "learner_wait", "validation"}
-    assert 0 < counters["time_s"]["learner_cpu"] <= counters["time_s"]["learner"]
+    assert 0 < counters["time_s"]["learner_cpu"] <= 2 * counters["time_s"]["learner"]  # two threads learn
 
 
 def test_resumed_run_equals_an_uninterrupted_one(tmp_path):

@@ -5,8 +5,10 @@ from __future__ import annotations
 import copy
 import io
 import math
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
@@ -105,6 +107,9 @@ class DDPGAgent:
         self.updates = 0
         self._soft_updates_due = 0
         self._priorities_due: List[Tuple[np.ndarray, np.ndarray]] = []
+        self._twin_executor: Optional[ThreadPoolExecutor] = None
+        self.twin_critic_cpu_s = 0.0
+        """CPU seconds of the twin critic's steps, on their own thread (learn_from)."""
 
     # --- acting ---------------------------------------------------------------------------------------------
 
@@ -151,30 +156,51 @@ class DDPGAgent:
 
     def learn_from(self, prepared: PreparedBatch) -> Dict[str, float]:
         """The gradient steps of one update on the online networks; the soft update and the replay priorities they
-        call for are left to finish_updates()."""
+        call for are left to finish_updates(). With twin critics the twin's step runs on a second thread beside the
+        critic's and the actor's (it shares no parameters with them, and the actor learns from the first critic
+        alone): the same numbers as one after the other, about a third of the update's CPU time on the other core."""
         states, actions, target_q = prepared.states, prepared.actions, prepared.target_q
         prioritized = isinstance(self.buffer, PrioritizedReplayBuffer)
         td_loss = nn.functional.smooth_l1_loss if prioritized else nn.functional.mse_loss  # LAP's Huber, kappa 1
-        q = self.critic(states, actions)
-        critic_loss = td_loss(q, target_q)
-        optimizers, predictions = [self.critic_optimizer], [q]
-        loss = critic_loss
-        if self.params.twin_critics:
-            optimizers.append(self.twin_critic_optimizer)
-            predictions.append(self.twin_critic(states, actions))
-            loss = loss + td_loss(predictions[-1], target_q)
-        for optimizer in optimizers:
-            optimizer.zero_grad(set_to_none=True)
-        loss.backward()  # one backward pass: the critics share no parameters, so each gets its own loss's gradient
-        for optimizer in optimizers:
-            optimizer.step()
+        twin_step = (self._twin_worker().submit(self._twin_critic_step, states, actions, target_q, td_loss)
+                     if self.params.twin_critics else None)
+        try:
+            losses, q = self._critic_and_actor_steps(states, actions, target_q, td_loss)
+        finally:  # the twin's step is over before anything else touches the networks, even after an error
+            twin_q = None if twin_step is None else twin_step.result()
         if prioritized and prepared.index is not None:
             with torch.no_grad():  # the larger error of the two critics, as LAP's TD3
-                td_error = torch.stack([(p - target_q).abs() for p in predictions]).amax(dim=0)
+                td_error = torch.stack([(p - target_q).abs() for p in (q, twin_q) if p is not None]).amax(dim=0)
             self._priorities_due.append((prepared.index, td_error.numpy()))
+        return losses
+
+    def _twin_critic_step(self, states: torch.Tensor, actions: torch.Tensor, target_q: torch.Tensor,
+                          td_loss: Callable[..., torch.Tensor]) -> torch.Tensor:
+        started = time.thread_time()
+        q = self.twin_critic(states, actions)
+        self.twin_critic_optimizer.zero_grad(set_to_none=True)
+        td_loss(q, target_q).backward()
+        self.twin_critic_optimizer.step()
+        self.twin_critic_cpu_s += time.thread_time() - started
+        return q.detach()
+
+    def _twin_worker(self) -> ThreadPoolExecutor:
+        if self._twin_executor is None:  # made on first use: an agent that only acts starts no thread
+            self._twin_executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="twin_critic",
+                                                     initializer=torch.set_num_threads, initargs=(1,))
+        return self._twin_executor
+
+    def _critic_and_actor_steps(self, states: torch.Tensor, actions: torch.Tensor, target_q: torch.Tensor,
+                                td_loss: Callable[..., torch.Tensor]) -> Tuple[Dict[str, float], torch.Tensor]:
+        q = self.critic(states, actions)
+        critic_loss = td_loss(q, target_q)
+        self.critic_optimizer.zero_grad(set_to_none=True)
+        critic_loss.backward()
+        self.critic_optimizer.step()
+        q = q.detach()
         self.updates += 1
         if self.updates % self.params.policy_delay:
-            return {"critic_loss": critic_loss.item(), "actor_loss": math.nan, "q_mean": q.detach().mean().item()}
+            return {"critic_loss": critic_loss.item(), "actor_loss": math.nan, "q_mean": q.mean().item()}, q
 
         for p in self.critic.parameters():
             p.requires_grad_(False)
@@ -195,7 +221,7 @@ class DDPGAgent:
         for p in self.critic.parameters():
             p.requires_grad_(True)
         self._soft_updates_due += 1
-        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.detach().mean().item()}
+        return {"critic_loss": critic_loss.item(), "actor_loss": actor_loss.item(), "q_mean": q.mean().item()}, q
 
     def finish_updates(self) -> None:
         """The soft updates of the targets (and of the policy average) that learn_from()'s actor steps called for

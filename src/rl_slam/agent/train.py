@@ -45,9 +45,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     run that validated in place. A validation that fails is logged and leaves actor.pt as it was. Without
     `validate`, or where no validation succeeded, actor.pt is the policy at the end.
 
-    A step's DDPG updates (params.updates_per_step of them on average: updates_due) learn on a worker thread while
-    the environment executes the step's action (the simulator, mapper and reward server of a ROS stack then work
-    on the other core); meanwhile this thread prepares the next step's batches and TD targets
+    A step's DDPG updates (params.updates_per_step of them on average: updates_due) learn on a worker thread (with
+    twin critics, the twin's steps on a second one: DDPGAgent.learn_from) while the environment executes the step's
+    action (the simulator, mapper and reward server of a ROS stack then share the cores with them); meanwhile this thread prepares the next step's batches and TD targets
     (DDPGAgent.prepare_update), so the targets (and, with prioritized replay, the priorities the batch is drawn by)
     are one update older than a sequential update's. Each
     update's batch is drawn from the buffer as it was before the step's transition, and in a fixed order with the
@@ -55,7 +55,7 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates' learning (on the worker,
-    # overlapping the environment) and the worker's CPU seconds in it (less where other work shared its core), in
+    # overlapping the environment) and the CPU seconds of the worker and the twin critic's thread in it, in
     # preparing updates' batches and targets (on this thread, after the environment), waiting for an update still
     # learning when both were done, and waiting for a validation (they run beside training).
     timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_targets": 0.0,
@@ -270,10 +270,12 @@ def _timed_preparation(agent: DDPGAgent, count: int, timing: Dict[str, float]) -
 
 
 def _timed_learning(agent: DDPGAgent, prepared: List[PreparedBatch]):
-    started, started_cpu = time.perf_counter(), time.thread_time()
+    """The updates' losses, wall seconds, and CPU seconds of this thread and of the twin critic's."""
+    started, started_cpu, started_twin = time.perf_counter(), time.thread_time(), agent.twin_critic_cpu_s
     for batch in prepared:
         losses = agent.learn_from(batch)
-    return losses, time.perf_counter() - started, time.thread_time() - started_cpu
+    cpu = time.thread_time() - started_cpu + agent.twin_critic_cpu_s - started_twin
+    return losses, time.perf_counter() - started, cpu
 
 
 def _log_scalars(writer, row: Dict[str, Any], step: int) -> None:

@@ -428,7 +428,6 @@ def test_td3_options_delay_the_actor_and_checkpoint_the_twin_critic(tmp_path):
     assert agent.update()["critic_loss"] == restored.update()["critic_loss"]  # target noise restored too
 
 
-
 def test_the_twin_critic_learning_on_its_own_thread_takes_the_step_it_would_take_alone():
     params = dataclasses.replace(SMALL, twin_critics=True, critic_layer_norm=True, policy_delay=1)
     agent = DDPGAgent(44, params, seed=0)
@@ -442,6 +441,7 @@ def test_the_twin_critic_learning_on_its_own_thread_takes_the_step_it_would_take
     agent.learn_from(prepared)  # the critic's and the actor's steps meanwhile on this thread
     assert all(torch.equal(a, b) for a, b in zip(alone.parameters(), agent.twin_critic.parameters()))
     assert agent.twin_critic_cpu_s > 0
+
 
 def test_saturation_penalty_pulls_saturated_heads_back():
     def preactivation_after_updates(penalty):

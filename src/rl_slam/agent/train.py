@@ -47,9 +47,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
 
     A step's DDPG updates (params.updates_per_step of them on average: updates_due) learn on a worker thread (with
     twin critics, the twin's steps on a second one: DDPGAgent.learn_from) while the environment executes the step's
-    action (the simulator, mapper and reward server of a ROS stack then share the cores with them); meanwhile this thread prepares the next step's batches and TD targets
-    (DDPGAgent.prepare_update), so the targets (and, with prioritized replay, the priorities the batch is drawn by)
-    are one update older than a sequential update's. Each
+    action (the simulator, mapper and reward server of a ROS stack then share the cores with them); meanwhile this
+    thread prepares the next step's batches and TD targets (DDPGAgent.prepare_update), so the targets (and, with
+    prioritized replay, the priorities the batch is drawn by) are one update older than a sequential update's. Each
     update's batch is drawn from the buffer as it was before the step's transition, and in a fixed order with the
     other random draws, so a run is repeatable."""
     output_dir.mkdir(parents=True, exist_ok=True)

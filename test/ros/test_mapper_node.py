@@ -85,6 +85,24 @@ class MapperNodeTest(unittest.TestCase):
             self.cmd_pub.publish(Twist(linear=Point(v, 0, 0), angular=Point(0, 0, w)))
             self.assertTrue(wait_for(lambda: self.get("sim_bridge/episode_status") is not before))
 
+    def start_in_step_with_the_mapper(self):
+        """A new episode, once the mapper has corrected its first scan."""
+        self.start()
+        self.assertTrue(wait_for(lambda: self.get("sim_bridge/episode_status").step == 0))
+        reset = self.get("sim_bridge/episode_status").header.stamp
+        self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == reset))
+
+    def drive_in_step_with_the_mapper(self, steps, v=0.2, w=0.4):
+        """Each step once the mapper has corrected the last one, as reward_server_node keeps training: driven
+        faster, a busy mapper drops scans from its queue. Returns the last step's stamp."""
+        for _ in range(steps):
+            self.drive(1, v, w)
+            step = self.get("sim_bridge/episode_status").header.stamp
+            self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == step),
+                            f"no correction for the scan at {step.to_sec():.2f}; the latest is at "
+                            f"{self.get('mapper/map_correction').header.stamp.to_sec():.2f}")
+        return step
+
     @staticmethod
     def distance(transform, truth):
         return math.hypot(transform.translation.x - truth.pose.pose.position.x,
@@ -281,18 +299,10 @@ class MapperNodeTest(unittest.TestCase):
         self.assertEqual(rospy.ServiceProxy("mapper/get_state", GetMapperState)().state, saved.state)
 
     def test_6_one_correction_per_scan(self):
-        self.start()
-        self.assertTrue(wait_for(lambda: self.get("sim_bridge/episode_status").step == 0))
-        reset = self.get("sim_bridge/episode_status").header.stamp
-        self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == reset))
+        self.start_in_step_with_the_mapper()
         with self.lock:
             self.history["scan"], self.history["mapper/map_correction"] = [], []
-        for _ in range(30):  # in step with the mapper, as reward_server_node keeps training
-            self.drive(1, v=0.2, w=0.3)
-            step = self.get("sim_bridge/episode_status").header.stamp
-            self.assertTrue(wait_for(lambda: self.get("mapper/map_correction").header.stamp == step),
-                            f"no correction for the scan at {step.to_sec():.2f}; the latest is at "
-                            f"{self.get('mapper/map_correction').header.stamp.to_sec():.2f}")
+        step = self.drive_in_step_with_the_mapper(30, v=0.2, w=0.3)
         self.assertTrue(wait_for(lambda: self.get("scan").header.stamp == step))
         with self.lock:
             scans = [m.header.stamp for m in self.history["scan"]]
@@ -313,8 +323,8 @@ class MapperNodeTest(unittest.TestCase):
         listening = probe.stdout.readline()  # once connected to all three topics: no step is lost from here on
         if listening.strip() != "mapper_probe: listening":
             self.fail(listening + probe.communicate(timeout=TIMEOUT)[0])
-        self.start()
-        self.drive(100)
+        self.start_in_step_with_the_mapper()
+        self.drive_in_step_with_the_mapper(100)  # every step corrected: the probe must score them all
         output, _ = probe.communicate(timeout=TIMEOUT)  # it ends 5 s after the last correction
         self.assertEqual(probe.returncode, 0, output)
         steps = int(re.search(r"(\d+) steps in", output).group(1))

@@ -94,7 +94,7 @@ class MapperNodeTest(unittest.TestCase):
 
     def drive_in_step_with_the_mapper(self, steps, v=0.2, w=0.4):
         """Each step once the mapper has corrected the last one, as reward_server_node keeps training: driven
-        faster, a busy mapper drops scans from its queue. Returns the last step's stamp."""
+        faster, a busy mapper may drop scans from its queue of 5. Returns the last step's stamp."""
         for _ in range(steps):
             self.drive(1, v, w)
             step = self.get("sim_bridge/episode_status").header.stamp

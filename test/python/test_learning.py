@@ -19,15 +19,17 @@ EPISODE = EpisodeParams(goal_tolerance=0.3, min_goal_distance=0.5, max_steps=150
 EVALUATION_EPISODES = 50
 RANDOM_POLICY_BOUND = 15
 """Random driving reached 1-6 of the 50 goals (generator seeds 0-4); 64-unit networks that learned to stand still (with
-the shipped learning rates) 2-8. With the settings below and agent seed 0 the delivered policy reached 20, 45 and 46
-of 50 goals after about 7.5k, 10k and 12.5k steps (45 at this test's 12k); after about 12k steps seeds 1 to 5 reached
-42, 11, 38, 46 and 48 (seed 2 still 9 after 24k): 12k steps are where learning has begun for most seeds, so the test
-asks of its seed more than random driving reaches, not a level of skill. (With the shipped learning rates seed 0
-reached 4 after 15k steps and 48 after 30k, which took 8 minutes on a slower machine.)"""
-TRAINING_STAGES = (12_000, 24_000)
-"""Steps after which the delivered policy is judged. Most seeds pass after the first (seed 2 did not by 24k); one
-that has not learned yet trains on from its checkpoint to the second, a margin for a machine whose products differ
-in their last bits from these (seed 0 reached 39-50 of 50 goals from 11.5k to 17.5k steps on Debian 13's torch)."""
+the shipped learning rates) 2-8. With the settings below and agent seed 0 the delivered policy reached 12, 9, 26, 45
+and 45 of 50 goals after 4k, 6k, 8k, 10k and 12k steps (session 53, Debian 12); after about 12k steps seeds 1 to 5
+reached 42, 11, 38, 46 and 48 (seed 2 still 9 after 24k): 12k steps are where learning has begun for most seeds, so
+the test asks of its seed more than random driving reaches, not a level of skill. (With the shipped learning rates
+seed 0 reached 4 after 15k steps and 48 after 30k, which took 8 minutes on a slower machine.)"""
+TRAINING_STAGES = (8_000, 12_000, 24_000)
+"""Steps after which the delivered policy is judged, each stage going on from the last one's checkpoint (the same run
+as one uninterrupted): seed 0 passes after the first, a third of the test's time sooner than at 12k; a run that has
+not learned yet trains on, up to 24k, where most seeds have learned (seed 2 had not), a margin for a machine whose
+products differ in their last bits from these (seed 0 reached 39-50 of 50 goals from 11.5k to 17.5k steps on Debian
+13's torch)."""
 
 
 def reached_goals(act) -> int:
@@ -47,7 +49,7 @@ def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
     configure_torch()
     # The shipped variant with smaller networks, an earlier start, the critic's learning rate for the actor too and
     # a policy average over its last ~1000 updates (the shipped ~5000 lag far behind in a run this short), so that
-    # it learns within 12k steps (TRAINING_STAGES): two minutes where an update of these networks costs 10 ms.
+    # it learns within 8k-12k steps (TRAINING_STAGES): two minutes where an update of these networks costs 10 ms.
     params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500,
                          actor_lr=1e-3, policy_average_tau=1e-3)
     agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))

@@ -28,8 +28,7 @@ TRAINING_STAGES = (8_000, 12_000, 24_000)
 """Steps after which the delivered policy is judged, each stage going on from the last one's checkpoint (the same run
 as one uninterrupted): seed 0 passes after the first, a third of the test's time sooner than at 12k; a run that has
 not learned yet trains on, up to 24k, where most seeds have learned (seed 2 had not), a margin for a machine whose
-products differ in their last bits from these (seed 0 reached 39-50 of 50 goals from 11.5k to 17.5k steps on Debian
-13's torch)."""
+products differ in their last bits from these (with Debian 13's torch seed 0 reached 42 of 50 goals after 8k)."""
 
 
 def reached_goals(act) -> int:

@@ -1,10 +1,10 @@
 <!-- The paper's training, end to end through ROS: simulator bridge (lockstep), mapper, reward server, DDPG agent.
      roslaunch rl_slam train.launch [reward:=slam|standard] [world:=Env-1] [episodes:=2000] [max_env_steps:=150000]
-                                    [max_train_minutes:=55] [robot:=rosbot|jackal] [decay_rate:=0.25]
+                                    [max_train_minutes:=52] [robot:=rosbot|jackal] [decay_rate:=0.25]
                                     [max_linear_speed:=0.25]
                                     [seed:=0] [output_dir:=...] [resume:=true] [gui:=true] [agent:=false]
                                     [repeatable:=true]
-     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.5e5 steps or 55 minutes of training,
+     By default the agent variant that learns here (config/ddpg_td3.yaml) for 1.5e5 steps or 52 minutes of training,
      whichever comes first, within the hour on 2 cores; the paper's agent exactly:
      config:=$(find rl_slam)/config/ddpg.yaml max_env_steps:=0 max_train_minutes:=0 (README "Training").
      Ends when training and the final evaluation are done; results in output_dir (actor.pt: the policy of the
@@ -18,7 +18,7 @@
   <arg name="seed" default="0" doc="one seed for simulator, mapper and agent"/>
   <arg name="episodes" default="2000" doc="training episodes (the paper's 2000)"/>
   <arg name="max_env_steps" default="150000" doc="also stop after the episode that passes this many steps (0: none)"/>
-  <arg name="max_train_minutes" default="55"
+  <arg name="max_train_minutes" default="52"
        doc="also stop after the episode that passes this many minutes of training (0: none; ignored with repeatable:=true)"/>
   <arg name="output_dir" default="$(env HOME)/.ros/rl_slam/train_$(arg reward)_seed$(arg seed)"/>
   <arg name="resume" default="false" doc="continue a killed run from output_dir/checkpoint.pt"/>

@@ -79,6 +79,8 @@ class TrainLaunchTest(unittest.TestCase):
         self.assertEqual(summary["validated"], summary["validations"][0])
         self.assertFalse((output_dir / "validation_queue").exists())  # the validator's folder, removed at the end
         self.assertEqual(summary["eval"]["policy"], summary["eval_last"]["policy"])
+        self.assertEqual((output_dir / "eval_last" / "episodes.csv").read_bytes(),  # eval's, copied
+                         (output_dir / "eval" / "episodes.csv").read_bytes())
         # actor.pt again, without odometry drift: the same network, its own episodes.
         self.assertEqual(summary["eval_perfect_odometry"]["policy"], summary["eval"]["policy"])
         self.assertEqual(summary["eval_perfect_odometry"]["episodes"], 3)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import platform
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -157,10 +158,17 @@ def main() -> None:
     for name, actor, odometry_noise in (("eval", "actor.pt", OdometryNoise()),
                                         ("eval_last", "actor_last.pt", OdometryNoise()),
                                         ("eval_perfect_odometry", "actor.pt", PERFECT_ODOMETRY)):
+        policy = ActorPolicy(load_actor(output_dir / actor, p.config or None))
+        if name == "eval_last" and policy.fingerprint() == evaluations["eval"]["policy"]:
+            # The last policy is the delivered one (its validation was the best): the evaluation, deterministic,
+            # would repeat eval's episode by episode. Copied, it gives the hour half a minute on a slow machine.
+            shutil.copytree(output_dir / "eval", output_dir / name, dirs_exist_ok=True)
+            evaluations[name] = evaluations["eval"]
+            continue
         eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
                           odometry_noise=odometry_noise, **speed_caps(ddpg), seed=p.eval_seed)
-        evaluations[name] = evaluate_to_dir(eval_env, ActorPolicy(load_actor(output_dir / actor, p.config or None)),
-                                            targets, output_dir / name, p.eval_max_steps, p.eval_seed)
+        evaluations[name] = evaluate_to_dir(eval_env, policy, targets, output_dir / name, p.eval_max_steps,
+                                            p.eval_seed)
         eval_env.close()
     evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})

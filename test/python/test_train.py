@@ -1,5 +1,6 @@
 import csv
 import dataclasses
+import json
 import math
 import os
 import shutil
@@ -19,7 +20,7 @@ from rl_slam.agent.params import DDPGParams
 from rl_slam.agent.train import train, updates_due
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.env.rbpf_map import RbpfMap
-from rl_slam.eval import training_run
+from rl_slam.eval import runner, training_run
 from rl_slam.eval.metrics import summarise
 from rl_slam.eval.runner import ActorPolicy, policy_agent, run_episodes
 from rl_slam.eval.targets import draw_targets
@@ -119,6 +120,35 @@ def test_without_validation_actor_pt_is_the_last_policy(tmp_path):
     assert all(torch.equal(last[k], delivered[k]) for k in last)
     assert not (tmp_path / "validations.csv").exists()
 
+
+@pytest.mark.parametrize("last_is_delivered", [True, False])
+def test_a_training_runs_evaluations_copy_eval_last_only_where_the_last_policy_is_the_delivered_one(
+        tmp_path, monkeypatch, last_is_delivered):
+    (tmp_path / "ddpg.yaml").write_text(f"hidden_units: {PARAMS.hidden_units}\n")
+    delivered = DDPGAgent(44, PARAMS, seed=1).policy_state_dict()
+    last = delivered if last_is_delivered else DDPGAgent(44, PARAMS, seed=2).policy_state_dict()
+    torch.save(delivered, tmp_path / "actor.pt")
+    torch.save(last, tmp_path / "actor_last.pt")
+    evaluated = []
+
+    def counting_run_episodes(env, policy, *args):
+        evaluated.append(policy.fingerprint())
+        return run_episodes(env, policy, *args)
+
+    monkeypatch.setattr(runner, "run_episodes", counting_run_episodes)
+    world = load_world("Env-1")
+    targets = draw_targets(world, ROSBOT.radius, count=2, seed=1)
+    summaries = runner.evaluate_training_run(tmp_path, world, ROSBOT, targets, shaped=True,
+                                             config=tmp_path / "ddpg.yaml", max_actions=20, seed=3)
+    delivered_id, last_id = (ActorPolicy(policy_agent(PARAMS, state)).fingerprint() for state in (delivered, last))
+    # eval, eval_last (unless it is eval's policy), eval_perfect_odometry.
+    assert evaluated == [delivered_id] + ([] if last_is_delivered else [last_id]) + [delivered_id]
+    assert summaries["eval_last"]["policy"] == last_id and summaries["eval"]["policy"] == delivered_id
+    assert summaries["eval_perfect_odometry"]["odometry"] == "perfect" != summaries["eval"]["odometry"]
+    for folder, summary in summaries.items():
+        assert json.loads((tmp_path / folder / "summary.json").read_text()) == summary
+    episodes = {folder: (tmp_path / folder / "episodes.csv").read_bytes() for folder in summaries}
+    assert (episodes["eval_last"] == episodes["eval"]) or not last_is_delivered
 
 class ScriptedValidation:
     """Answers the given success ratios in turn (None: the validation fails) and keeps each policy it was shown."""

@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import shutil
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
@@ -167,6 +168,40 @@ def evaluate_to_dir(env: Any, policy: Any, targets: TargetList, out_dir: Union[s
         summary["policy"] = policy.fingerprint()
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     return summary
+
+
+TRAINING_EVALUATIONS = (("eval", "actor.pt", False), ("eval_last", "actor_last.pt", False),
+                        ("eval_perfect_odometry", "actor.pt", True))
+"""A training run's final evaluations: (folder, policy file, without odometry drift). eval/ is the delivered policy
+with drift, what a real robot meets; eval_perfect_odometry/ the same without, the paper's condition; eval_last/
+the last policy, to show what choosing by validation gained."""
+
+
+def evaluate_training_run(run_dir: Union[str, Path], world: World, robot: RobotModel, targets: TargetList,
+                          shaped: bool, config: Optional[Union[str, Path]] = None, max_actions: int = 300,
+                          seed: int = 0) -> Dict[str, Dict[str, Any]]:
+    """evaluate_to_dir for each of TRAINING_EVALUATIONS into run_dir/<folder>; returns each folder's summary.
+    Where actor_last.pt is the delivered policy (the last validation was the best), eval_last/ is a copy of eval/:
+    the deterministic evaluation would repeat it episode by episode (half a minute on a slow machine)."""
+    from rl_slam.env.nav_env import NavEnv, speed_caps
+    from rl_slam.reward.params import RewardParams
+    from rl_slam.sim.navigation import EpisodeParams
+    from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
+
+    run_dir = Path(run_dir)
+    summaries: Dict[str, Dict[str, Any]] = {}
+    for folder, policy_file, perfect_odometry in TRAINING_EVALUATIONS:
+        policy = ActorPolicy(load_actor(run_dir / policy_file, config))
+        if folder == "eval_last" and policy.fingerprint() == summaries["eval"]["policy"]:
+            shutil.copytree(run_dir / "eval", run_dir / folder, dirs_exist_ok=True)
+            summaries[folder] = summaries["eval"]
+            continue
+        env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=max_actions),
+                     odometry_noise=PERFECT_ODOMETRY if perfect_odometry else OdometryNoise(),
+                     **speed_caps(policy.agent.params), seed=seed)
+        summaries[folder] = evaluate_to_dir(env, policy, targets, run_dir / folder, max_actions, seed)
+        env.close()
+    return summaries
 
 
 @dataclass(frozen=True)

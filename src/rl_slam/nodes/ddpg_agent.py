@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import os
 import platform
-import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -20,8 +19,8 @@ from rl_slam.agent.ddpg import CheckpointError, DDPGAgent, configure_torch
 from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
-from rl_slam.env.nav_env import NavEnv, observation_scale, speed_caps
-from rl_slam.eval.runner import ActorPolicy, evaluate_to_dir, load_actor
+from rl_slam.env.nav_env import observation_scale, speed_caps
+from rl_slam.eval.runner import evaluate_training_run
 from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
@@ -29,10 +28,7 @@ from rl_slam.nodes.graph import local_node_pids
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import CpuMeter, cpu_model
-from rl_slam.reward.params import RewardParams
 from rl_slam.sim.lidar import AGENT_LIDAR
-from rl_slam.sim.navigation import EpisodeParams
-from rl_slam.sim.odometry import PERFECT_ODOMETRY, OdometryNoise
 from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
 
@@ -153,23 +149,8 @@ def main() -> None:
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 
-    # eval_perfect_odometry is the paper's condition (PERFECT_ODOMETRY); eval, with drift, what a real robot meets.
-    evaluations = {}
-    for name, actor, odometry_noise in (("eval", "actor.pt", OdometryNoise()),
-                                        ("eval_last", "actor_last.pt", OdometryNoise()),
-                                        ("eval_perfect_odometry", "actor.pt", PERFECT_ODOMETRY)):
-        policy = ActorPolicy(load_actor(output_dir / actor, p.config or None))
-        if name == "eval_last" and policy.fingerprint() == evaluations["eval"]["policy"]:
-            # The last policy is the delivered one (its validation was the best): the evaluation, deterministic,
-            # would repeat eval's episode by episode. Copied, it gives the hour half a minute on a slow machine.
-            shutil.copytree(output_dir / "eval", output_dir / name, dirs_exist_ok=True)
-            evaluations[name] = evaluations["eval"]
-            continue
-        eval_env = NavEnv(world, robot, RewardParams(shaped=shaped), EpisodeParams(max_steps=p.eval_max_steps),
-                          odometry_noise=odometry_noise, **speed_caps(ddpg), seed=p.eval_seed)
-        evaluations[name] = evaluate_to_dir(eval_env, policy, targets, output_dir / name, p.eval_max_steps,
-                                            p.eval_seed)
-        eval_env.close()
+    evaluations = evaluate_training_run(output_dir, world, robot, targets, shaped, p.config or None,
+                                        p.eval_max_steps, p.eval_seed)
     evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],

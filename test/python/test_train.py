@@ -124,7 +124,6 @@ def test_without_validation_actor_pt_is_the_last_policy(tmp_path):
 @pytest.mark.parametrize("last_is_delivered", [True, False])
 def test_a_training_runs_evaluations_copy_eval_last_only_where_the_last_policy_is_the_delivered_one(
         tmp_path, monkeypatch, last_is_delivered):
-    (tmp_path / "ddpg.yaml").write_text(f"hidden_units: {PARAMS.hidden_units}\n")
     delivered = DDPGAgent(44, PARAMS, seed=1).policy_state_dict()
     last = delivered if last_is_delivered else DDPGAgent(44, PARAMS, seed=2).policy_state_dict()
     torch.save(delivered, tmp_path / "actor.pt")
@@ -138,8 +137,9 @@ def test_a_training_runs_evaluations_copy_eval_last_only_where_the_last_policy_i
     monkeypatch.setattr(runner, "run_episodes", counting_run_episodes)
     world = load_world("Env-1")
     targets = draw_targets(world, ROSBOT.radius, count=2, seed=1)
-    summaries = runner.evaluate_training_run(tmp_path, world, ROSBOT, targets, shaped=True,
-                                             config=tmp_path / "ddpg.yaml", max_actions=20, seed=3)
+    # PARAMS's networks (16 units, not a config file's): as ~ddpg/<name> overrides give them.
+    summaries = runner.evaluate_training_run(tmp_path, world, ROSBOT, targets, shaped=True, params=PARAMS,
+                                             max_actions=20, seed=3)
     delivered_id, last_id = (ActorPolicy(policy_agent(PARAMS, state)).fingerprint() for state in (delivered, last))
     # eval, eval_last (unless it is eval's policy), eval_perfect_odometry.
     assert evaluated == [delivered_id] + ([] if last_is_delivered else [last_id]) + [delivered_id]

@@ -62,14 +62,14 @@ class ActorPolicy:
         return "actor sha256:" + digest.hexdigest()[:16]
 
 
-def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None) -> Any:
-    """A DDPGAgent acting with an exported actor.pt (with the DDPG parameter file it was trained with, for the
-    network's shape; its speed caps are the file's own) or with the policy of a training checkpoint.pt (which
-    carries its parameters); raises ValueError for any file training did not write."""
+def load_actor(path: Union[str, Path], config: Optional[Union[str, Path, Any]] = None) -> Any:
+    """A DDPGAgent acting with an exported actor.pt (with the DDPG parameter file it was trained with, or those
+    DDPGParams themselves, for the network's shape; its speed caps are the file's own) or with the policy of a
+    training checkpoint.pt (which carries its parameters); raises ValueError for any file training did not write."""
     import torch  # only policies need it: the baseline runs without
 
     from rl_slam.agent.ddpg import checkpoint_policy
-    from rl_slam.agent.params import load_params
+    from rl_slam.agent.params import DDPGParams, load_params
 
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
@@ -78,7 +78,8 @@ def load_actor(path: Union[str, Path], config: Optional[Union[str, Path]] = None
         else:
             # The actor's `scale` buffer records the speeds its actions were trained to mean.
             linear, angular = (round(float(x), 6) for x in state["scale"])  # float32: 0.3 -> 0.300000012
-            params = load_params(config, max_linear_speed=linear, max_angular_speed=angular)
+            trained = config if isinstance(config, DDPGParams) else load_params(config)
+            params = replace(trained, max_linear_speed=linear, max_angular_speed=angular)
         return policy_agent(params, state)
     except Exception as exc:  # any failure to read or fit the file means the same to the user
         reason = str(exc).strip().split(". ")[0][:120]
@@ -178,9 +179,10 @@ the last policy, to show what choosing by validation gained."""
 
 
 def evaluate_training_run(run_dir: Union[str, Path], world: World, robot: RobotModel, targets: TargetList,
-                          shaped: bool, config: Optional[Union[str, Path]] = None, max_actions: int = 300,
+                          shaped: bool, params: Any, max_actions: int = 300,
                           seed: int = 0) -> Dict[str, Dict[str, Any]]:
-    """evaluate_to_dir for each of TRAINING_EVALUATIONS into run_dir/<folder>; returns each folder's summary.
+    """evaluate_to_dir for each of TRAINING_EVALUATIONS into run_dir/<folder>, the policies' networks shaped by the
+    DDPGParams they were trained with (`params`, overrides included); returns each folder's summary.
     Where actor_last.pt is the delivered policy (the last validation was the best), eval_last/ is a copy of eval/:
     the deterministic evaluation would repeat it episode by episode (half a minute on a slow machine)."""
     from rl_slam.env.nav_env import NavEnv, speed_caps
@@ -191,7 +193,7 @@ def evaluate_training_run(run_dir: Union[str, Path], world: World, robot: RobotM
     run_dir = Path(run_dir)
     summaries: Dict[str, Dict[str, Any]] = {}
     for folder, policy_file, perfect_odometry in TRAINING_EVALUATIONS:
-        policy = ActorPolicy(load_actor(run_dir / policy_file, config))
+        policy = ActorPolicy(load_actor(run_dir / policy_file, params))
         if folder == "eval_last" and policy.fingerprint() == summaries["eval"]["policy"]:
             shutil.copytree(run_dir / "eval", run_dir / folder, dirs_exist_ok=True)
             summaries[folder] = summaries["eval"]

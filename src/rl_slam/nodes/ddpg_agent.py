@@ -149,8 +149,8 @@ def main() -> None:
     plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 
-    evaluations = evaluate_training_run(output_dir, world, robot, targets, shaped, p.config or None,
-                                        p.eval_max_steps, p.eval_seed)
+    evaluations = evaluate_training_run(output_dir, world, robot, targets, shaped, ddpg, p.eval_max_steps,
+                                        p.eval_seed)
     evaluation = evaluations["eval"]
     timing = counters.get("time_s", {})
     summary = {"wall_time_s": round(counters["wall_time_s"], 1), "env_steps": counters["env_steps"],

@@ -150,6 +150,7 @@ def test_a_training_runs_evaluations_copy_eval_last_only_where_the_last_policy_i
     episodes = {folder: (tmp_path / folder / "episodes.csv").read_bytes() for folder in summaries}
     assert (episodes["eval_last"] == episodes["eval"]) or not last_is_delivered
 
+
 class ScriptedValidation:
     """Answers the given success ratios in turn (None: the validation fails) and keeps each policy it was shown."""
 

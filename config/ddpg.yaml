@@ -28,4 +28,5 @@ replay_priority_alpha: 0.0 # the paper: uniform replay (> 0: loss-adjusted prior
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000      # random-action steps before the first update (ours; the paper does not say)
+demonstration_steps: 0     # the paper: none (> 0: episodes that begin within this many steps follow the baseline)
 updates_per_step: 1        # gradient updates per step (0.5: one every second step)

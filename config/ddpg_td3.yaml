@@ -1,7 +1,8 @@
 # The paper's agent with the changes that made it learn at all here (README "Training": measured on Env-1):
 # no critic weight decay, tau 0.005, a saturation penalty on the actor's heads, and TD3's clipped double Q,
 # target policy smoothing and delayed actor updates (Fujimoto et al. 2018); 3-step returns; layer-normalised
-# critics; a penalty on changes of the turn rate; and, delivered as the policy, a slow moving average of the actor.
+# critics; a penalty on changes of the turn rate; demonstrations by the baseline in the first 10,000 steps; and,
+# delivered as the policy, a slow moving average of the actor.
 # Everything else as config/ddpg.yaml.
 #   roslaunch rl_slam train.launch config:=$(rospack find rl_slam)/config/ddpg_td3.yaml
 hidden_units: 512
@@ -29,4 +30,5 @@ n_step: 3                  # paper: 1 (rewards of the next 3 steps before bootst
 replay_size: 100000
 batch_size: 64
 learning_starts: 1000
+demonstration_steps: 10000  # paper: none (the baseline drives the episodes of the first 10,000 steps: README "Training", "Demonstrations")
 updates_per_step: 1

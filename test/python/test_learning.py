@@ -49,8 +49,9 @@ def test_td3_variant_learns_to_reach_goals_in_an_empty_room(tmp_path):
     # The shipped variant with smaller networks, an earlier start, the critic's learning rate for the actor too and
     # a policy average over its last ~1000 updates (the shipped ~5000 lag far behind in a run this short), so that
     # it learns within 8k-12k steps (TRAINING_STAGES): two minutes where an update of these networks costs 10 ms.
+    # Without the baseline's demonstrations: the agent must learn from its own driving.
     params = load_params(shipped_dir("config") / "ddpg_td3.yaml", hidden_units=128, learning_starts=500,
-                         actor_lr=1e-3, policy_average_tau=1e-3)
+                         actor_lr=1e-3, policy_average_tau=1e-3, demonstration_steps=0)
     agent = DDPGAgent(44, params, seed=0, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(params)))
     rng = np.random.default_rng(0)
     random_policy = reached_goals(lambda observation: rng.uniform([0.0, -1.0], [1.0, 1.0]))

@@ -12,6 +12,7 @@ import threading
 import time
 from concurrent.futures import Future
 
+import numpy as np
 import pytest
 import torch
 
@@ -345,6 +346,58 @@ def test_updates_per_step_below_and_above_one_spreads_the_updates_evenly(tmp_pat
         # Updates begin at the step the buffer holds learning_starts transitions.
         starts = PARAMS.learning_starts
         assert agent.updates == math.floor(counters["env_steps"] * ratio) - math.floor(starts * ratio) > 0
+
+
+class RecordingBaseline(runner.BaselinePolicy):
+    """The baseline as training's demonstrator, recording the episodes it was asked for (counting from 0), the
+    ones it drove and its actions; it refuses to plan the episodes in `refuse`, as it does a start and goal it
+    finds no path between."""
+
+    def __init__(self, refuse=()):
+        super().__init__()
+        self.refuse, self.asked, self.episodes, self.actions = set(refuse), 0, [], []
+
+    def reset(self, start, goal, env):
+        self.asked += 1
+        if self.asked - 1 in self.refuse:
+            raise ValueError("no path")
+        super().reset(start, goal, env)
+        self.episodes.append(self.asked - 1)
+
+    def act(self, observation, env):
+        self.actions.append(super().act(observation, env))
+        return self.actions[-1]
+
+
+def test_the_episodes_that_begin_within_demonstration_steps_are_the_demonstrators_and_learned_from(tmp_path):
+    params = dataclasses.replace(PARAMS, replay_size=5000, demonstration_steps=300)
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=400), seed=0)
+    agent = DDPGAgent(44, params, seed=0)
+    demonstrator, log = RecordingBaseline(refuse={1}), []
+    counters = train(env, agent, 5, tmp_path, seed=4, log=log.append, demonstrator=demonstrator)
+    env.close()
+    with (tmp_path / "episodes.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    began = [0] + [int(row["env_steps"]) for row in rows[:-1]]  # the steps taken before each episode
+    asked = [i for i, steps in enumerate(began) if steps < 300]
+    assert asked == list(range(demonstrator.asked)) and 3 <= len(asked) < 5  # the actor's episodes followed
+    expected = [i for i in asked if i != 1]
+    assert demonstrator.episodes == expected
+    assert "episode 1 is not demonstrated: no path" in log
+    assert all(rows[i]["outcome"] == "reached" for i in expected)  # the baseline reaches Env-1's goals
+    # Its actions are the buffer's, step for step (one-step returns), and the learner learned from them.
+    demonstrated = [a for i in expected for a in range(began[i], began[i] + int(rows[i]["steps"]))]
+    assert len(demonstrator.actions) == len(demonstrated)
+    assert np.array_equal(agent.buffer.actions[demonstrated], np.asarray(demonstrator.actions, np.float32))
+    assert agent.updates == counters["env_steps"] - params.learning_starts
+
+
+def test_demonstration_steps_without_a_demonstrator_are_refused(tmp_path):
+    env = NavEnv(load_world("Env-1"), episode=EpisodeParams(max_steps=15), seed=0)
+    with pytest.raises(ValueError, match="demonstration_steps > 0 needs a demonstrator"):
+        train(env, DDPGAgent(44, dataclasses.replace(PARAMS, demonstration_steps=10)), 1, tmp_path, seed=0)
+    env.close()
+    assert not (tmp_path / "episodes.csv").exists()
 
 
 @pytest.mark.parametrize("argv, message", [

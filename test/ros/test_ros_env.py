@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """RosNavEnv through the ROS stack passes gymnasium's environment checker (seeded steps compared without their
 info), an episode driven through it ends the way the bridge says, with the reward server's reward, it starts
-even when the first messages are lost, its checkpoints find a mapper that comes after them, and it hands the
-mapper a ROS-free run's map."""
+even when the first messages are lost, its checkpoints find a mapper that comes after them, it hands the
+mapper a ROS-free run's map, and the baseline demonstrates through it on the bridge's true state."""
 
 import unittest
 import warnings
@@ -16,9 +16,10 @@ from gymnasium.utils import env_checker
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.env.rbpf_map import FILTER_ALONE, RbpfMap, find_filter
 from rl_slam.env.wander import wander
-from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.nodes.ros_env import GroundTruthBaseline, RosNavEnv
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
 from rl_slam.srv import GetMapperState, GetMapperStateResponse, SetMapperState, SetMapperStateResponse
 
@@ -126,6 +127,29 @@ class RosEnvTest(unittest.TestCase):
         self.assertEqual(self.env.save_state(), RbpfMap.filter_state(state))  # no scan since: the same filter
         with self.assertRaisesRegex(RuntimeError, "not a mapper's state"):
             self.env.load_state(b"junk")
+
+    def test_6_the_ground_truth_baseline_demonstrates_through_it(self):
+        # Training's demonstrator through ROS (DDPGParams.demonstration_steps): the baseline on the bridge's true
+        # state drives to a goal 0.8 m away, 0.6 rad off its heading, within the launch's 40-step episodes.
+        env = RosNavEnv(ground_truth=True)
+        try:
+            demonstrator = GroundTruthBaseline(load_world("Env-1"), get_robot("rosbot"), 0.1, env.action_scale)
+            start, goal = (-1.0, 0.0, 0.6), (-0.2, 0.0)
+            observation, info = env.reset(options={"start": start, "goal": goal})
+            pose, velocity = env.true_state()
+            np.testing.assert_allclose(pose, start, atol=1e-6)
+            self.assertEqual(velocity, (0.0, 0.0))
+            demonstrator.reset(info["start"], info["goal"], env)
+            for steps in range(1, 41):
+                action = demonstrator.act(observation, env)
+                self.assertTrue(env.action_space.contains(action.astype(np.float32)), action)
+                observation, _, terminated, truncated, info = env.step(action)
+                if terminated or truncated:
+                    break
+            self.assertEqual(info["outcome"], Outcome.REACHED, f"after {steps} steps at {env.true_state()}")
+            self.assertLess(np.hypot(*np.subtract(env.true_state()[0][:2], goal)), 0.25)
+        finally:
+            env.close()
 
 
 if __name__ == "__main__":

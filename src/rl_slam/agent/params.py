@@ -67,6 +67,12 @@ class DDPGParams:
     learning_starts: int = 1000
     """Environment steps taken with uniformly random actions before the first update (ours: the paper does not
     say how its buffer was first filled)."""
+    demonstration_steps: int = 0
+    """> 0: the episodes that begin within this many environment steps are driven by a demonstrator (the
+    move_base-like baseline on the true pose: training's `demonstrator`) instead of the actor, their transitions
+    stored and learned from as the actor's (learning still begins at learning_starts), so that the critic meets
+    reached goals from the start (as DDPGfD, Vecerik et al. 2017, fills its buffer; ours: the paper has none).
+    0: none, the paper's."""
     updates_per_step: float = 1.0
     """Gradient updates per environment step once learning started: 2 takes two at every step, 0.5 one at every
     second step (the updates of a step are those that bring the count to floor(steps * this))."""
@@ -85,6 +91,8 @@ class DDPGParams:
                      "replay_priority_alpha"):
             if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
                 raise ValueError(f"{name} must be a number >= 0, got {getattr(self, name)}")
+        if self.demonstration_steps < 0:
+            raise ValueError(f"demonstration_steps must be >= 0, got {self.demonstration_steps}")
         for name in ("hidden_units", "hidden_layers", "replay_size", "batch_size", "policy_delay", "n_step"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")

@@ -9,13 +9,25 @@ import time
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Callable, Deque, Dict, List, NamedTuple, Optional
+from typing import Any, Callable, Deque, Dict, List, NamedTuple, Optional, Protocol
+
+import numpy as np
 
 from .ddpg import DDPGAgent, PreparedBatch, save_atomically
 
 EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
                    "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s", "steps_per_s"]
 OUTCOME_NAMES = {0: "running", 1: "reached", 2: "collided", 3: "timed_out"}
+
+
+class Demonstrator(Protocol):
+    """What drives training's demonstrated episodes: rl_slam.eval.runner.BaselinePolicy on NavEnv."""
+
+    def reset(self, start: Any, goal: Any, env: Any) -> None:
+        """A new episode from start to goal in env (env.unwrapped); raises ValueError where it cannot plan one."""
+
+    def act(self, observation: np.ndarray, env: Any) -> np.ndarray:
+        """The normalised action for the step (the actor's action space)."""
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -27,7 +39,8 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
           checkpoint_every: int = 100, log: Callable[[str], None] = print,
           log_every: int = 10, tensorboard: bool = False, max_env_steps: Optional[int] = None,
           validate: Optional[Callable[[Dict[str, Any]], Future]] = None,
-          validate_every: int = 20000, max_wall_time_s: Optional[float] = None) -> Dict[str, Any]:
+          validate_every: int = 20000, max_wall_time_s: Optional[float] = None,
+          demonstrator: Optional[Demonstrator] = None) -> Dict[str, Any]:
     """Trains for `episodes` episodes (counting those of a resumed run), or until the first episode that ends past
     `max_env_steps` environment steps or past `max_wall_time_s` seconds of training (those of a resumed run's
     earlier part included); counters["stopped_by"] says which of the three ended it. Writes output_dir/episodes.csv,
@@ -51,7 +64,12 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     thread prepares the next step's batches and TD targets (DDPGAgent.prepare_update), so the targets (and, with
     prioritized replay, the priorities the batch is drawn by) are one update older than a sequential update's. Each
     update's batch is drawn from the buffer as it was before the step's transition, and in a fixed order with the
-    other random draws, so a run is repeatable."""
+    other random draws, so a run is repeatable.
+
+    With params.demonstration_steps > 0, `demonstrator` drives every episode that begins within that many steps
+    (one whose start and goal it cannot plan for explores as any other, and is logged)."""
+    if agent.params.demonstration_steps > 0 and demonstrator is None:
+        raise ValueError("demonstration_steps > 0 needs a demonstrator")
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
     # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates' learning (on the worker,
@@ -110,15 +128,24 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
     while budget_spent() is None:
         episode = counters["episodes"]
         clock = time.perf_counter()
-        state, _ = env.reset(seed=episode_seed(seed, episode))
+        state, reset_info = env.reset(seed=episode_seed(seed, episode))
         timing["environment"] += time.perf_counter() - clock
+        demonstrated = counters["env_steps"] < params.demonstration_steps
+        if demonstrated:
+            try:
+                demonstrator.reset(reset_info["start"], reset_info["goal"], environment)
+            except ValueError as exc:  # the baseline's PlanningError: no plan for this start and goal
+                log(f"episode {episode} is not demonstrated: {exc}")
+                demonstrated = False
         agent.noise.reset()
         episode_return, steps, info = 0.0, 0, {}
         prepared: List[PreparedBatch] = []  # the next update's batches
         done = False
         while not done:
             clock = time.perf_counter()
-            if counters["env_steps"] < params.learning_starts:
+            if demonstrated:
+                action = np.asarray(demonstrator.act(state, environment), dtype=np.float32)
+            elif counters["env_steps"] < params.learning_starts:
                 action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
             else:
                 action = agent.act(state, explore=True)

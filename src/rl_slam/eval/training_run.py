@@ -32,7 +32,7 @@ from rl_slam.sim.navigation import EpisodeParams
 from rl_slam.sim.robot import ROSBOT
 from rl_slam.sim.world import WorldError, load_world
 
-from .runner import ActorPolicy, evaluate_to_dir, policy_agent
+from .runner import ActorPolicy, BaselinePolicy, evaluate_to_dir, policy_agent
 from .targets import targets_for
 
 
@@ -102,7 +102,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     agent = DDPGAgent(44, ddpg, seed=args.seed, observation_scale=observation_scale(AGENT_LIDAR, **speed_caps(ddpg)))
     try:
         counters = train(env, agent, 10**9, args.out, args.seed, resume=args.resume, checkpoint_every=25,
-                         log_every=25, max_env_steps=args.steps)
+                         log_every=25, max_env_steps=args.steps,
+                         demonstrator=BaselinePolicy() if ddpg.demonstration_steps else None)
     except CheckpointError as exc:
         print(f"tune_reward: {exc}", file=sys.stderr)
         return 1

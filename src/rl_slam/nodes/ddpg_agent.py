@@ -25,7 +25,7 @@ from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.graph import local_node_pids
-from rl_slam.nodes.ros_env import RosNavEnv
+from rl_slam.nodes.ros_env import GroundTruthBaseline, RosNavEnv
 from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import CpuMeter, cpu_model
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -133,8 +133,10 @@ def main() -> None:
                                                   p.validation_seed, p.eval_max_steps),
                                    output_dir / "validation_queue")
     try:
-        env = RosNavEnv(**speed_caps(ddpg))
-        counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume,
+        env = RosNavEnv(**speed_caps(ddpg), ground_truth=ddpg.demonstration_steps > 0)
+        demonstrator = (GroundTruthBaseline(world, robot, rospy.get_param("sim_bridge/control_period", 0.1),
+                                            env.action_scale) if ddpg.demonstration_steps else None)
+        counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume, demonstrator=demonstrator,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
                          max_env_steps=p.max_env_steps or None, validate=validate,
                          validate_every=p.validate_every, max_wall_time_s=p.max_train_minutes * 60 or None)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple
 
 import gymnasium
 import numpy as np
@@ -17,12 +17,15 @@ from geometry_msgs.msg import Point, Pose2D, Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
+from rl_slam.baseline.planner import BaselinePlanner, PlannerParams
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.msg import EpisodeStatus, RewardTerms
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
 from rl_slam.sim.navigation import Outcome
+from rl_slam.sim.robot import RobotModel
+from rl_slam.sim.world import World
 from rl_slam.srv import GetMapperState, ResetEpisode, ResetEpisodeRequest, SetMapperState
 
 
@@ -37,13 +40,31 @@ MAPPER_SERVICE_CHECK_S = 0.1
 still found."""
 
 
+class GroundTruthBaseline:
+    """Training's demonstrator through ROS (train's `demonstrator`, DDPGParams.demonstration_steps): the
+    move_base-like baseline (BaselinePlanner on the known map of the bridge's world) on RosNavEnv's true_state(),
+    its speed caps the env's action scale, as rl_slam.eval.runner.BaselinePolicy on NavEnv."""
+
+    def __init__(self, world: World, robot: RobotModel, control_period: float, action_scale) -> None:
+        params = PlannerParams(max_linear_speed=float(action_scale[0]), max_angular_speed=float(action_scale[1]))
+        self.planner = BaselinePlanner(world, robot, params, control_period)
+
+    def reset(self, start, goal, env: "RosNavEnv") -> None:
+        self.planner.reset(start, goal)  # PlanningError (a ValueError) where there is no plan
+
+    def act(self, observation: np.ndarray, env: "RosNavEnv") -> np.ndarray:
+        return np.asarray(self.planner.command(*env.true_state())) / env.action_scale
+
+
 class RosNavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, max_linear_speed: float = 0.25, max_angular_speed: float = 1.0, timeout: float = 30.0,
-                 mapper: str = "mapper") -> None:
-        """mapper: the namespace of mapper_node's services, whose filter save_state and load_state carry."""
+                 mapper: str = "mapper", ground_truth: bool = False) -> None:
+        """mapper: the namespace of mapper_node's services, whose filter save_state and load_state carry.
+        ground_truth: each step also waits for the bridge's sim_bridge/ground_truth, for true_state()."""
         self.timeout = timeout
+        self._observed = ("scan", "odom", "status") + (("truth",) if ground_truth else ())
         self._mapper = mapper
         self._mapper_services: Optional[Dict[str, rospy.ServiceProxy]] = None
         self._mapper_missed = False
@@ -62,6 +83,9 @@ class RosNavEnv(gymnasium.Env):
                              tcp_nodelay=True),
             rospy.Subscriber("reward_server/reward", RewardTerms, self._store, "reward", queue_size=5,
                              tcp_nodelay=True)]
+        if ground_truth:
+            self._subscribers.append(rospy.Subscriber("sim_bridge/ground_truth", Odometry, self._store, "truth",
+                                                      queue_size=5, tcp_nodelay=True))
         self._cmd = rospy.Publisher("cmd_vel", Twist, queue_size=1, tcp_nodelay=True)
         rospy.wait_for_service("sim_bridge/reset_episode", timeout=timeout)
         self._reset = rospy.ServiceProxy("sim_bridge/reset_episode", ResetEpisode, persistent=True)
@@ -103,7 +127,7 @@ class RosNavEnv(gymnasium.Env):
                 self._arrived.wait(min(remaining, 0.1))
 
     def _observation_at(self, stamp) -> bool:
-        msgs = [self._latest.get(k) for k in ("scan", "odom", "status")]
+        msgs = [self._latest.get(k) for k in self._observed]
         return all(m is not None and m.header.stamp == stamp for m in msgs)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
@@ -160,6 +184,12 @@ class RosNavEnv(gymnasium.Env):
         distance, bearing = goal_polar(planar_pose(odom.pose.pose), (status.goal.x, status.goal.y))
         velocity = [odom.twist.twist.linear.x, odom.twist.twist.angular.z]
         return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
+
+    def true_state(self) -> Tuple[Tuple[float, float, float], Tuple[float, float]]:
+        """The step's true pose (x, y, yaw) in the world frame and executed velocity (v m/s, w rad/s), from
+        sim_bridge/ground_truth (an env made with ground_truth=True): for a demonstrator, never for the policy."""
+        truth = self._latest["truth"]
+        return planar_pose(truth.pose.pose), (truth.twist.twist.linear.x, truth.twist.twist.angular.z)
 
     def save_state(self) -> Optional[bytes]:
         """mapper_node's filter (its ~get_state), for a training checkpoint; None where the stack has no such

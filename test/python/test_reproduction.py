@@ -75,11 +75,15 @@ def fake_reproduction(tmp_path):
     return tmp_path
 
 
-def test_steps_to_converge_is_the_first_crossing_from_the_100th_episode():
-    log = {"episode": np.arange(1, 301), "env_steps": np.arange(1, 301) * 10,
+def test_steps_to_converge_is_the_first_crossing_from_the_agents_100th_episode():
+    log = {"episode": np.arange(1, 301), "agent_episodes": np.arange(1, 301), "env_steps": np.arange(1, 301) * 10,
            "success_rate_100": np.array([0.9] * 10 + [0.0] * 140 + [0.6] * 150)}
     assert steps_to_converge(log) == 1510  # the early 90 % (fewer than 100 episodes) does not count
     assert steps_to_converge(dict(log, success_rate_100=np.zeros(300))) is None
+    # After 50 demonstrated episodes (no rate of the agent's yet), the agent's 100th episode is the 150th.
+    demonstrated = dict(log, agent_episodes=np.maximum(np.arange(1, 301) - 50, 0),
+                        success_rate_100=np.array([np.nan] * 50 + [0.6] * 250))
+    assert steps_to_converge(demonstrated) == 1500
 
 
 def test_convergence_reduction_uses_the_mean_over_seeds(fake_reproduction):

@@ -385,6 +385,12 @@ def test_the_episodes_that_begin_within_demonstration_steps_are_the_demonstrator
     assert demonstrator.episodes == expected
     assert "episode 1 is not demonstrated: no path" in log
     assert all(rows[i]["outcome"] == "reached" for i in expected)  # the baseline reaches Env-1's goals
+    assert [row["demonstrated"] for row in rows] == ["1" if i in expected else "0" for i in range(len(rows))]
+    # The training rates are the agent's own: none before its first episode, then over its episodes alone.
+    assert math.isnan(float(rows[0]["success_rate_100"]))
+    agents = [row["outcome"] for row in rows if row["demonstrated"] == "0"]
+    assert float(rows[-1]["success_rate_100"]) == round(agents.count("reached") / len(agents), 4)
+    assert float(rows[-1]["collision_rate_100"]) == round(agents.count("collided") / len(agents), 4)
     # Its actions are the buffer's, step for step (one-step returns), and the learner learned from them.
     demonstrated = [a for i in expected for a in range(began[i], began[i] + int(rows[i]["steps"]))]
     assert len(demonstrator.actions) == len(demonstrated)

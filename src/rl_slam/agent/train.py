@@ -15,8 +15,9 @@ import numpy as np
 
 from .ddpg import DDPGAgent, PreparedBatch, save_atomically
 
-EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "return", "success_rate_100", "collision_rate_100",
-                   "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s", "steps_per_s"]
+EPISODE_COLUMNS = ["episode", "env_steps", "steps", "outcome", "demonstrated", "return", "success_rate_100",
+                   "collision_rate_100", "critic_loss", "actor_loss", "q_mean", "map_confidence", "wall_time_s",
+                   "steps_per_s"]
 OUTCOME_NAMES = {0: "running", 1: "reached", 2: "collided", 3: "timed_out"}
 
 
@@ -101,7 +102,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         writer.writeheader()
         writer.writerows(rows)
     codes = {name: code for code, name in OUTCOME_NAMES.items()}
-    outcomes: Deque[int] = deque((codes[r["outcome"]] for r in rows), maxlen=100)
+    # The training rates are the agent's own: over its last 100 episodes, the demonstrated ones left out (a log
+    # older than demonstrations has none).
+    outcomes: Deque[int] = deque((codes[r["outcome"]] for r in rows if r.get("demonstrated") != "1"), maxlen=100)
     params = agent.params
     events = None
     if tensorboard:
@@ -182,15 +185,17 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
                 timing["learner"] += busy
                 timing["learner_cpu"] += busy_cpu
         outcome = int(info["outcome"])
-        outcomes.append(outcome)
+        if not demonstrated:
+            outcomes.append(outcome)
         counters["episodes"] += 1
         counters["wall_time_s"] = time.monotonic() - started
         now = time.monotonic()
         steps_per_s = window_steps / max(now - window_start, 1e-9)
         row = {"episode": episode, "env_steps": counters["env_steps"], "steps": steps,
-               "outcome": OUTCOME_NAMES[outcome], "return": round(episode_return, 4),
-               "success_rate_100": round(outcomes.count(1) / len(outcomes), 4),
-               "collision_rate_100": round(outcomes.count(2) / len(outcomes), 4),
+               "outcome": OUTCOME_NAMES[outcome], "demonstrated": int(demonstrated),
+               "return": round(episode_return, 4),
+               "success_rate_100": round(outcomes.count(1) / len(outcomes), 4) if outcomes else math.nan,
+               "collision_rate_100": round(outcomes.count(2) / len(outcomes), 4) if outcomes else math.nan,
                **{k: round(v, 6) for k, v in losses.items()},
                "map_confidence": round(float(info.get("map_confidence", math.nan)), 4),
                "wall_time_s": round(counters["wall_time_s"], 2), "steps_per_s": round(steps_per_s, 1)}
@@ -212,8 +217,9 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             timing["validation"] += _record_validation(pending, counters, output_dir, log, events)
             pending = None
         if counters["episodes"] % log_every == 0 or last:
-            log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | "
-                f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100) | "
+            rates = (f"success {row['success_rate_100']:.0%} collisions {row['collision_rate_100']:.0%} (last 100)"
+                     if outcomes else "the baseline demonstrating")
+            log(f"episode {counters['episodes']}/{episodes} | steps {counters['env_steps']} | {rates} | "
                 f"{steps_per_s:.0f} steps/s | P {row['map_confidence']:.2f}")
             window_start, window_steps = now, 0
         if checkpoint_due:

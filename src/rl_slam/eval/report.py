@@ -59,12 +59,14 @@ def run_name(reward: str, seed: int) -> str:
 
 
 def read_training(csv_path: Path) -> Dict[str, np.ndarray]:
-    """A training log as arrays: episode (from 1), env_steps, success_rate_100, collision_rate_100, collided."""
+    """A training log as arrays: episode (from 1), agent_episodes (the agent's own so far, the baseline's
+    demonstrations left out), env_steps, success_rate_100, collision_rate_100 (the agent's), collided."""
     with csv_path.open() as stream:
         rows = list(csv.DictReader(stream))
     if not rows:
         raise ValueError(f"{csv_path}: no episodes")
     return {"episode": np.array([int(r["episode"]) + 1 for r in rows]),
+            "agent_episodes": np.cumsum([r.get("demonstrated") != "1" for r in rows]),
             "env_steps": np.array([int(r["env_steps"]) for r in rows]),
             "success_rate_100": np.array([float(r["success_rate_100"]) for r in rows]),
             "collision_rate_100": np.array([float(r["collision_rate_100"]) for r in rows]),
@@ -72,8 +74,9 @@ def read_training(csv_path: Path) -> Dict[str, np.ndarray]:
 
 
 def steps_to_converge(log: Dict[str, np.ndarray], level: float = CONVERGENCE_LEVEL) -> Optional[int]:
-    """Environment steps at the first episode (of at least 100) whose 100-episode success rate reaches `level`."""
-    reached = np.flatnonzero((log["success_rate_100"] >= level) & (log["episode"] >= 100))
+    """Environment steps at the first episode (from the agent's 100th on) whose rate of success over the agent's
+    last 100 episodes reaches `level`."""
+    reached = np.flatnonzero((log["success_rate_100"] >= level) & (log["agent_episodes"] >= 100))
     return int(log["env_steps"][reached[0]]) if len(reached) else None
 
 
@@ -186,8 +189,9 @@ def actions_table(results: ReproductionResults) -> List[str]:
 
 def convergence_lines(results: ReproductionResults) -> List[str]:
     """Steps to converge per run, their mean per reward, and the shaped reward's reduction against the paper's."""
-    lines = [f"Convergence: the environment steps at the first training episode (from the 100th) whose success "
-             f"rate over the last 100 episodes reaches {CONVERGENCE_LEVEL:.0%}.", "",
+    lines = [f"Convergence: the environment steps at the first training episode (from the agent's 100th) whose "
+             f"success rate over the agent's last 100 episodes (the baseline's demonstrations left out) reaches "
+             f"{CONVERGENCE_LEVEL:.0%}.", "",
              "| reward | steps to converge, per seed | mean | collisions during training (mean per run) |",
              "| --- | --- | --- | --- |"]
     means: Dict[str, Optional[float]] = {}

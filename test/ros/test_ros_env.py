@@ -16,10 +16,10 @@ from gymnasium.utils import env_checker
 from rl_slam.env.nav_env import NavEnv
 from rl_slam.env.rbpf_map import FILTER_ALONE, RbpfMap, find_filter
 from rl_slam.env.wander import wander
-from rl_slam.nodes.ros_env import GroundTruthBaseline, RosNavEnv
+from rl_slam.eval.runner import BaselinePolicy
+from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.reward.params import RewardParams
 from rl_slam.sim.navigation import Outcome
-from rl_slam.sim.robot import get_robot
 from rl_slam.sim.world import load_world
 from rl_slam.srv import GetMapperState, GetMapperStateResponse, SetMapperState, SetMapperStateResponse
 
@@ -133,7 +133,9 @@ class RosEnvTest(unittest.TestCase):
         # state drives to a goal 0.8 m away, 0.6 rad off its heading, within the launch's 40-step episodes.
         env = RosNavEnv(ground_truth=True)
         try:
-            demonstrator = GroundTruthBaseline(load_world("Env-1"), get_robot("rosbot"), 0.1, env.action_scale)
+            world, robot, control_period = env.known_world()  # the bridge's parameters
+            self.assertEqual((world.name, robot.name, control_period), ("Env-1", "rosbot", 0.1))
+            demonstrator = BaselinePolicy()
             start, goal = (-1.0, 0.0, 0.6), (-0.2, 0.0)
             observation, info = env.reset(options={"start": start, "goal": goal})
             pose, velocity = env.true_state()

@@ -22,8 +22,8 @@ OUTCOME_NAMES = {0: "running", 1: "reached", 2: "collided", 3: "timed_out"}
 
 
 class Demonstrator(Protocol):
-    """What drives training's demonstrated episodes: rl_slam.eval.runner.BaselinePolicy on NavEnv,
-    rl_slam.nodes.ros_env.GroundTruthBaseline on RosNavEnv."""
+    """What drives training's demonstrated episodes: rl_slam.eval.runner.BaselinePolicy, on NavEnv and on
+    RosNavEnv."""
 
     def reset(self, start: Any, goal: Any, env: Any) -> None:
         """A new episode from start to goal in env (env.unwrapped); raises ValueError where it cannot plan one."""

@@ -101,6 +101,14 @@ class NavEnv(gymnasium.Env):
         info = {"outcome": result.outcome, "terms": terms, "map_confidence": self.map_source.confidence()}
         return self._observation(), terms.total, terminated, truncated, info
 
+    def known_world(self) -> Tuple[World, RobotModel, float]:
+        """The world, robot and control period simulated, for a planner on the known map (the baseline)."""
+        return self.simulator.world, self.simulator.robot, self.simulator.control_period
+
+    def true_state(self) -> Tuple[Tuple[float, float, float], Tuple[float, float]]:
+        """The true pose (x, y, yaw) and executed velocity (v m/s, w rad/s): for the baseline, never the policy."""
+        return self.simulator.pose, self.simulator.velocity
+
     def save_state(self) -> Optional[bytes]:
         """What a training checkpoint keeps beside the agent: the map source's (RbpfMap: the live map)."""
         return self.map_source.save_state()

@@ -101,27 +101,31 @@ def policy_agent(params: Any, policy_state: Optional[Dict[str, Any]]) -> Any:
 
 
 class BaselinePolicy:
-    """The move_base-like baseline (BaselinePlanner) on the true pose, its speed caps set to the env's action
-    scale. Planners are built once per world and robot (the clearance map takes a fraction of a second)."""
+    """The move_base-like baseline (BaselinePlanner) on the env's known world and true state, its speed caps set to
+    the env's action scale: the evaluation's baseline and training's demonstrator. The env offers
+        known_world() -> (World, RobotModel, control period)   what the planner plans on;
+        true_state() -> ((x, y, yaw), (v, w))                   the true pose and executed velocity
+    (NavEnv: its simulator's; RosNavEnv: the bridge's parameters and sim_bridge/ground_truth). Planners are built
+    once per world (the clearance map takes a fraction of a second)."""
 
     def __init__(self, params: PlannerParams = PlannerParams()) -> None:
         self.params = params
         self.planner: Optional[BaselinePlanner] = None
-        self._planners: Dict[Tuple[World, RobotModel], BaselinePlanner] = {}
+        self._planners: Dict[Tuple[World, RobotModel, float], BaselinePlanner] = {}
 
     def reset(self, start: Pose2D, goal: Sequence[float], env: Any) -> None:
-        key = (env.simulator.world, env.simulator.robot)
-        if key not in self._planners:
+        known_world = env.known_world()
+        if known_world not in self._planners:
+            world, robot, control_period = known_world
             params = replace(self.params, max_linear_speed=float(env.action_scale[0]),
                              max_angular_speed=float(env.action_scale[1]))
-            self._planners[key] = BaselinePlanner(*key, params, env.simulator.control_period)
-        self.planner = self._planners[key]
-        self.planner.reset(start, goal)
+            self._planners[known_world] = BaselinePlanner(world, robot, params, control_period)
+        self.planner = self._planners[known_world]
+        self.planner.reset(start, goal)  # PlanningError (a ValueError) where there is no plan
 
     def act(self, observation: np.ndarray, env: Any) -> np.ndarray:
         assert self.planner is not None, "act() before reset()"
-        command = self.planner.command(env.simulator.pose, env.simulator.velocity)
-        return np.asarray(command) / env.action_scale
+        return np.asarray(self.planner.command(*env.true_state())) / env.action_scale
 
     def fingerprint(self) -> str:
         return "baseline sha256:" + hashlib.sha256(repr(self.params).encode()).hexdigest()[:16]

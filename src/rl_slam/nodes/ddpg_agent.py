@@ -20,12 +20,12 @@ from rl_slam.agent.params import DDPGParams, load_params
 from rl_slam.agent.plots import write_training_plots
 from rl_slam.agent.train import train, write_json
 from rl_slam.env.nav_env import observation_scale, speed_caps
-from rl_slam.eval.runner import evaluate_training_run
+from rl_slam.eval.runner import BaselinePolicy, evaluate_training_run
 from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
 from rl_slam.nodes.graph import local_node_pids
-from rl_slam.nodes.ros_env import GroundTruthBaseline, RosNavEnv
+from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import CpuMeter, cpu_model
 from rl_slam.sim.lidar import AGENT_LIDAR
@@ -134,8 +134,7 @@ def main() -> None:
                                    output_dir / "validation_queue")
     try:
         env = RosNavEnv(**speed_caps(ddpg), ground_truth=ddpg.demonstration_steps > 0)
-        demonstrator = (GroundTruthBaseline(world, robot, rospy.get_param("sim_bridge/control_period", 0.1),
-                                            env.action_scale) if ddpg.demonstration_steps else None)
+        demonstrator = BaselinePolicy() if ddpg.demonstration_steps else None
         counters = train(env, agent, p.episodes, output_dir, p.seed, resume=p.resume, demonstrator=demonstrator,
                          checkpoint_every=p.checkpoint_every, log=rospy.loginfo, tensorboard=True,
                          max_env_steps=p.max_env_steps or None, validate=validate,

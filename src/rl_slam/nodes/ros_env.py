@@ -17,15 +17,14 @@ from geometry_msgs.msg import Point, Pose2D, Twist
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
-from rl_slam.baseline.planner import BaselinePlanner, PlannerParams
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.msg import EpisodeStatus, RewardTerms
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
 from rl_slam.sim.navigation import Outcome
-from rl_slam.sim.robot import RobotModel
-from rl_slam.sim.world import World
+from rl_slam.sim.robot import RobotModel, get_robot
+from rl_slam.sim.world import World, load_world
 from rl_slam.srv import GetMapperState, ResetEpisode, ResetEpisodeRequest, SetMapperState
 
 
@@ -40,22 +39,6 @@ MAPPER_SERVICE_CHECK_S = 0.1
 still found."""
 
 
-class GroundTruthBaseline:
-    """Training's demonstrator through ROS (train's `demonstrator`, DDPGParams.demonstration_steps): the
-    move_base-like baseline (BaselinePlanner on the known map of the bridge's world) on RosNavEnv's true_state(),
-    its speed caps the env's action scale, as rl_slam.eval.runner.BaselinePolicy on NavEnv."""
-
-    def __init__(self, world: World, robot: RobotModel, control_period: float, action_scale) -> None:
-        params = PlannerParams(max_linear_speed=float(action_scale[0]), max_angular_speed=float(action_scale[1]))
-        self.planner = BaselinePlanner(world, robot, params, control_period)
-
-    def reset(self, start, goal, env: "RosNavEnv") -> None:
-        self.planner.reset(start, goal)  # PlanningError (a ValueError) where there is no plan
-
-    def act(self, observation: np.ndarray, env: "RosNavEnv") -> np.ndarray:
-        return np.asarray(self.planner.command(*env.true_state())) / env.action_scale
-
-
 class RosNavEnv(gymnasium.Env):
     metadata = {"render_modes": []}
 
@@ -68,6 +51,7 @@ class RosNavEnv(gymnasium.Env):
         self._mapper = mapper
         self._mapper_services: Optional[Dict[str, rospy.ServiceProxy]] = None
         self._mapper_missed = False
+        self._known_world: Optional[Tuple[Tuple[str, str, float], Tuple[World, RobotModel, float]]] = None
         self.action_scale = np.array([max_linear_speed, max_angular_speed])
         self.lidar = AGENT_LIDAR
         high = np.concatenate([np.full(40, self.lidar.max_range), [10.0, math.pi], self.action_scale])
@@ -184,6 +168,15 @@ class RosNavEnv(gymnasium.Env):
         distance, bearing = goal_polar(planar_pose(odom.pose.pose), (status.goal.x, status.goal.y))
         velocity = [odom.twist.twist.linear.x, odom.twist.twist.angular.z]
         return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
+
+    def known_world(self) -> Tuple[World, RobotModel, float]:
+        """The bridge's world, robot and control period (its parameters), for a planner on the known map (the
+        baseline as training's demonstrator); loaded again only after the bridge's ~load_world changed rooms."""
+        names = (rospy.get_param("sim_bridge/world", "Env-1"), rospy.get_param("sim_bridge/robot", "rosbot"),
+                 float(rospy.get_param("sim_bridge/control_period", 0.1)))
+        if self._known_world is None or self._known_world[0] != names:
+            self._known_world = names, (load_world(names[0]), get_robot(names[1]), names[2])
+        return self._known_world[1]
 
     def true_state(self) -> Tuple[Tuple[float, float, float], Tuple[float, float]]:
         """The step's true pose (x, y, yaw) in the world frame and executed velocity (v m/s, w rad/s), from

@@ -57,8 +57,9 @@ def test_training_writes_one_csv_row_per_episode_a_checkpoint_and_tensorboard_ev
     assert (tmp_path / "checkpoint.pt").exists()
     assert {row["outcome"] for row in rows} <= {"reached", "collided", "timed_out"}
     assert int(rows[-1]["env_steps"]) == counters["env_steps"]
-    assert set(counters["time_s"]) == {"environment", "policy", "learner", "learner_cpu", "learner_targets",
-                                       "learner_wait", "validation"}
+    assert set(counters["time_s"]) == {"environment", "policy", "demonstrator", "learner", "learner_cpu",
+                                       "learner_targets", "learner_wait", "validation"}
+    assert counters["time_s"]["demonstrator"] == 0.0 < counters["time_s"]["policy"]  # no demonstrations
     assert 0 < counters["time_s"]["learner_cpu"] <= 2 * counters["time_s"]["learner"]  # two threads learn
 
 
@@ -396,6 +397,7 @@ def test_the_episodes_that_begin_within_demonstration_steps_are_the_demonstrator
     assert len(demonstrator.actions) == len(demonstrated)
     assert np.array_equal(agent.buffer.actions[demonstrated], np.asarray(demonstrator.actions, np.float32))
     assert agent.updates == counters["env_steps"] - params.learning_starts
+    assert counters["time_s"]["demonstrator"] > 0 and counters["time_s"]["policy"] > 0  # each timed apart
 
 
 def test_demonstration_steps_without_a_demonstrator_are_refused(tmp_path):

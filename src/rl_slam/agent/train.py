@@ -74,12 +74,13 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         raise ValueError("demonstration_steps > 0 needs a demonstrator")
     output_dir.mkdir(parents=True, exist_ok=True)
     checkpoint = output_dir / "checkpoint.pt"
-    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in updates' learning (on the worker,
+    # Seconds in env.reset/step (simulator, mapper, reward, messaging), in act, in the demonstrator's planning and
+    # driving, in updates' learning (on the worker,
     # overlapping the environment) and the CPU seconds of the worker and the twin critic's thread in it, in
     # preparing updates' batches and targets (on this thread, after the environment), waiting for an update still
     # learning when both were done, and waiting for a validation (they run beside training).
-    timing = {"environment": 0.0, "policy": 0.0, "learner": 0.0, "learner_cpu": 0.0, "learner_targets": 0.0,
-              "learner_wait": 0.0, "validation": 0.0}
+    timing = {"environment": 0.0, "policy": 0.0, "demonstrator": 0.0, "learner": 0.0, "learner_cpu": 0.0,
+              "learner_targets": 0.0, "learner_wait": 0.0, "validation": 0.0}
     counters: Dict[str, Any] = {"episodes": 0, "env_steps": 0, "wall_time_s": 0.0, "seed": seed, "validations": []}
     # NavEnv and RosNavEnv keep their live map in the checkpoint, so that a resumed run's map reward goes on with
     # the map it had; any other gymnasium.Env has nothing to keep.
@@ -136,11 +137,13 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
         timing["environment"] += time.perf_counter() - clock
         demonstrated = counters["env_steps"] < params.demonstration_steps
         if demonstrated:
+            clock = time.perf_counter()
             try:
                 demonstrator.reset(reset_info["start"], reset_info["goal"], environment)
             except ValueError as exc:  # the baseline's PlanningError: no plan for this start and goal
                 log(f"episode {episode} is not demonstrated: {exc}")
                 demonstrated = False
+            timing["demonstrator"] += time.perf_counter() - clock
         agent.noise.reset()
         episode_return, steps, info = 0.0, 0, {}
         prepared: List[PreparedBatch] = []  # the next update's batches
@@ -149,11 +152,13 @@ def train(env, agent: DDPGAgent, episodes: int, output_dir: Path, seed: int, res
             clock = time.perf_counter()
             if demonstrated:
                 action = np.asarray(demonstrator.act(state, environment), dtype=np.float32)
-            elif counters["env_steps"] < params.learning_starts:
-                action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
+                timing["demonstrator"] += time.perf_counter() - clock
             else:
-                action = agent.act(state, explore=True)
-            timing["policy"] += time.perf_counter() - clock
+                if counters["env_steps"] < params.learning_starts:
+                    action = agent.random_action()  # a broad first dataset, as CleanRL and SB3 warm up
+                else:
+                    action = agent.act(state, explore=True)
+                timing["policy"] += time.perf_counter() - clock
             update = None
             due = 0
             if len(agent.buffer) >= max(params.learning_starts, params.batch_size):

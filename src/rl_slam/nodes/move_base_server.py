@@ -38,13 +38,14 @@ from rl_slam.eval.goal_execution import (SUCCEEDED, action_to_command, judge_goa
 from rl_slam.eval.runner import load_actor
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.bridge_world import BridgeWorld
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.nodes.start import init_node
 from rl_slam.sim.lidar import AGENT_LIDAR
 from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import Pose2D
-from rl_slam.sim.robot import get_robot
-from rl_slam.sim.world import load_world
+from rl_slam.sim.robot import RobotModel
+from rl_slam.sim.world import World
 
 STATUS_PERIOD_S = 0.2
 """Wall-clock period of the action's status messages; actionlib's own status timer runs on simulated time, which in
@@ -92,22 +93,23 @@ class Observation:
 
 
 class BaselineDriver:
-    """The move_base-like baseline on the robot's pose; its speed caps are the policy's (0.25 m/s, 1 rad/s)."""
+    """The move_base-like baseline on the robot's pose, on the bridge's world (BridgeWorld: a new map after its
+    ~load_world); its speed caps are the policy's (0.25 m/s, 1 rad/s)."""
 
-    def __init__(self, world_name: str, robot_name: str, control_period: float) -> None:
-        self.robot, self.control_period = get_robot(robot_name), control_period
-        self._use_world(world_name)
+    def __init__(self) -> None:
+        self._bridge_world = BridgeWorld()
+        self._use_world(self._bridge_world())  # an unknown world stops the node at its start
 
-    def _use_world(self, world_name: str) -> None:
-        self.planner = BaselinePlanner(load_world(world_name), self.robot, control_period=self.control_period)
-        self.world_name = world_name
+    def _use_world(self, known_world: Tuple[World, RobotModel, float]) -> None:
+        world, robot, control_period = self._known_world = known_world
+        self.planner = BaselinePlanner(world, robot, control_period=control_period)
 
     def start(self, observation: Observation, goal: Tuple[float, float]) -> None:
         """Plans from the current pose; raises PlanningError or WorldError (ValueErrors) if there is no plan."""
-        world_name = rospy.get_param("sim_bridge/world", self.world_name)
-        if world_name != self.world_name:  # the bridge's ~load_world changed rooms: plan on the new map
-            self._use_world(world_name)
-            rospy.loginfo("move_base_server: planning on world %s", world_name)
+        known_world = self._bridge_world()
+        if known_world is not self._known_world:  # the bridge's ~load_world changed rooms: plan on the new map
+            self._use_world(known_world)
+            rospy.loginfo("move_base_server: planning on world %s", known_world[0].name)
         self.planner.reset(observation.pose, goal)
 
     def command(self, observation: Observation) -> Tuple[float, float]:
@@ -281,9 +283,7 @@ def main() -> None:
         params = ros_params.load(MoveBaseServerParams, "~",
                                  MoveBaseServerParams(goal_tolerance=server_goal_tolerance(bridge_tolerance)))
         if params.planner == "baseline":
-            driver: Any = BaselineDriver(rospy.get_param("sim_bridge/world", "Env-1"),
-                                         rospy.get_param("sim_bridge/robot", "rosbot"),
-                                         rospy.get_param("sim_bridge/control_period", 0.1))
+            driver: Any = BaselineDriver()
         elif params.planner == "policy":
             if not params.policy:
                 raise ros_params.ParamError("~planner policy needs ~policy: the path of an actor.pt or checkpoint.pt")

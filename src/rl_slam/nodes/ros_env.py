@@ -20,11 +20,12 @@ from sensor_msgs.msg import LaserScan
 from rl_slam.env.nav_env import goal_polar
 from rl_slam.env.rbpf_map import MapperLibraryError, RbpfMap
 from rl_slam.msg import EpisodeStatus, RewardTerms
+from rl_slam.nodes.bridge_world import BridgeWorld
 from rl_slam.nodes.geometry import planar_pose
 from rl_slam.sim.lidar import AGENT_LIDAR, to_observation
 from rl_slam.sim.navigation import Outcome
-from rl_slam.sim.robot import RobotModel, get_robot
-from rl_slam.sim.world import World, load_world
+from rl_slam.sim.robot import RobotModel
+from rl_slam.sim.world import World
 from rl_slam.srv import GetMapperState, ResetEpisode, ResetEpisodeRequest, SetMapperState
 
 
@@ -51,7 +52,7 @@ class RosNavEnv(gymnasium.Env):
         self._mapper = mapper
         self._mapper_services: Optional[Dict[str, rospy.ServiceProxy]] = None
         self._mapper_missed = False
-        self._known_world: Optional[Tuple[Tuple[str, str, float], Tuple[World, RobotModel, float]]] = None
+        self._bridge_world = BridgeWorld()
         self.action_scale = np.array([max_linear_speed, max_angular_speed])
         self.lidar = AGENT_LIDAR
         high = np.concatenate([np.full(40, self.lidar.max_range), [10.0, math.pi], self.action_scale])
@@ -170,13 +171,9 @@ class RosNavEnv(gymnasium.Env):
         return np.concatenate([ranges, [distance, bearing], velocity]).astype(np.float32)
 
     def known_world(self) -> Tuple[World, RobotModel, float]:
-        """The bridge's world, robot and control period (its parameters), for a planner on the known map (the
-        baseline as training's demonstrator); loaded again only after the bridge's ~load_world changed rooms."""
-        names = (rospy.get_param("sim_bridge/world", "Env-1"), rospy.get_param("sim_bridge/robot", "rosbot"),
-                 float(rospy.get_param("sim_bridge/control_period", 0.1)))
-        if self._known_world is None or self._known_world[0] != names:
-            self._known_world = names, (load_world(names[0]), get_robot(names[1]), names[2])
-        return self._known_world[1]
+        """The bridge's world, robot and control period (BridgeWorld), for a planner on the known map (the baseline
+        as training's demonstrator)."""
+        return self._bridge_world()
 
     def true_state(self) -> Tuple[Tuple[float, float, float], Tuple[float, float]]:
         """The step's true pose (x, y, yaw) in the world frame and executed velocity (v m/s, w rad/s), from

@@ -1,6 +1,6 @@
 """The figure compare.png: training success (the agent's own episodes, last 100) and validations over environment
-steps of the main job on the slower machine, both rewards, without (runs 24, 25) and with (runs 26, 27) the
-baseline's demonstrations in the first 10,000 steps.
+steps of the main job on the slower machine, both rewards, without (runs 24, 25) and with (runs 26-28; run 28
+seed 1, the others seed 0) the baseline's demonstrations in the first 10,000 steps.
 Run from the package root: python results/2026-12-25_train_launch_standard_demonstrations/compare.py"""
 import csv
 from collections import deque
@@ -16,7 +16,9 @@ RUNS = [("2026-12-25_train_launch_run24", "run 24: shaped, no demonstrations", "
         ("2026-12-25_train_launch_standard_run4", "run 25: standard, no demonstrations", "#f4b183", 0, "--"),
         ("2026-12-25_train_launch_demonstrations", "run 26: shaped, 10,000 demonstrated steps", "#2e75b6", 10000, "-"),
         ("2026-12-25_train_launch_standard_demonstrations", "run 27: standard, 10,000 demonstrated steps",
-         "#c55a11", 10000, "-")]
+         "#c55a11", 10000, "-"),
+        ("2026-12-25_train_launch_demonstrations_seed1", "run 28: shaped, 10,000 demonstrated steps, seed 1",
+         "#548235", 10000, "-")]
 
 
 def agent_curve(folder, demonstration_steps):

@@ -24,13 +24,12 @@ from rl_slam.eval.runner import BaselinePolicy, evaluate_training_run
 from rl_slam.eval.targets import targets_for
 from rl_slam.eval.validation import PolicyValidator, ValidationSpec
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.bridge_world import BridgeWorld
 from rl_slam.nodes.graph import local_node_pids
 from rl_slam.nodes.ros_env import RosNavEnv
 from rl_slam.nodes.start import init_node
 from rl_slam.process_cpu import CpuMeter, cpu_model
 from rl_slam.sim.lidar import AGENT_LIDAR
-from rl_slam.sim.robot import get_robot
-from rl_slam.sim.world import load_world
 
 
 GIL_SWITCH_INTERVAL_S = 0.0001
@@ -94,6 +93,8 @@ def main() -> None:
     try:
         p = ros_params.load(AgentNodeParams, "~", nested=("ddpg",))
         ddpg = ros_params.load(DDPGParams, "~ddpg", defaults=load_params(p.config or None))
+        # The bridge's world and robot, which validation and evaluation simulate without ROS.
+        world, robot, _ = BridgeWorld()()
     except (ros_params.ParamError, ValueError, OSError) as exc:
         rospy.logfatal("ddpg_agent: %s", exc)
         raise SystemExit(1)
@@ -102,10 +103,8 @@ def main() -> None:
     # 5 ms turn held the loop's step back behind the learner (README "Training": 77 against 70 steps/s).
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     output_dir = Path(p.output_dir).expanduser()
-    world_name = rospy.get_param("sim_bridge/world", "Env-1")
-    robot_name = rospy.get_param("sim_bridge/robot", "rosbot")
     shaped = rospy.get_param("reward_server/reward/shaped", True)
-    rospy.loginfo("ddpg_agent: %d episodes on %s, %s reward, seed %d, git %s, into %s", p.episodes, world_name,
+    rospy.loginfo("ddpg_agent: %d episodes on %s, %s reward, seed %d, git %s, into %s", p.episodes, world.name,
                   "shaped" if shaped else "standard", p.seed, _git_sha() or "?", output_dir)
     rospy.loginfo("ddpg_agent: %s", ddpg)
     if p.reset_mapper and not p.resume:
@@ -120,7 +119,6 @@ def main() -> None:
     # Validation and evaluation are map-less, on the ROS-free simulator core: the policy sees only laser, goal and
     # last action. The evaluation uses the world's fixed target list (the one `rosrun rl_slam evaluate` and the
     # baseline use); the validation, which chooses actor.pt, pairs of its own.
-    world, robot = load_world(world_name), get_robot(robot_name)
     targets = targets_for(world, robot).first(p.eval_episodes)
     cpu = CpuMeter(local_node_pids())
     validate = None
@@ -129,7 +127,7 @@ def main() -> None:
             rospy.logfatal("ddpg_agent: ~validation_seed %d is the seed of the evaluation's targets: choose another",
                            p.validation_seed)
             raise SystemExit(1)
-        validate = PolicyValidator(ValidationSpec(world_name, robot_name, shaped, ddpg, p.validation_episodes,
+        validate = PolicyValidator(ValidationSpec(str(world.source), robot.name, shaped, ddpg, p.validation_episodes,
                                                   p.validation_seed, p.eval_max_steps),
                                    output_dir / "validation_queue")
     try:
@@ -147,7 +145,7 @@ def main() -> None:
         if validate is not None:
             validate.close()
     cpu_s = cpu.seconds(local_node_pids())  # nodes that registered after the start count all their time
-    plots = write_training_plots(output_dir, f"{world_name}, {'shaped' if shaped else 'standard'} reward, "
+    plots = write_training_plots(output_dir, f"{world.name}, {'shaped' if shaped else 'standard'} reward, "
                                              f"seed {p.seed}")
 
     evaluations = evaluate_training_run(output_dir, world, robot, targets, shaped, ddpg, p.eval_max_steps,
@@ -159,7 +157,7 @@ def main() -> None:
                "steps_per_s": round(counters["env_steps"] / max(counters["wall_time_s"], 1e-9), 1),
                "time_breakdown": timing, "cpu_s": cpu_s, "cores": os.cpu_count(), "seed": p.seed,
                "reward": "slam" if shaped else "standard",
-               "world": world_name, "robot": robot_name, "ddpg": {k: getattr(ddpg, k) for k in
+               "world": world.name, "robot": robot.name, "ddpg": {k: getattr(ddpg, k) for k in
                                                                   ddpg.__dataclass_fields__},
                **evaluations, "validations": counters["validations"], "validated": counters.get("validated"),
                "actor": str(output_dir / "actor.pt"),

@@ -37,11 +37,12 @@ from rl_slam.eval.metrics import EpisodeRecord, summarise, write_episodes_csv
 from rl_slam.eval.targets import TargetList, TargetPair, targets_for
 from rl_slam.msg import EpisodeStatus
 from rl_slam.nodes import ros_params
+from rl_slam.nodes.bridge_world import BridgeWorld
 from rl_slam.nodes.start import init_node
 from rl_slam.sim.navigation import EpisodeParams, Outcome
 from rl_slam.sim.odometry import OdometryNoise
-from rl_slam.sim.robot import RobotModel, get_robot
-from rl_slam.sim.world import World, load_world
+from rl_slam.sim.robot import RobotModel
+from rl_slam.sim.world import World
 from rl_slam.srv import ResetEpisode, ResetEpisodeRequest
 
 JUDGES = ("bridge", "planner")
@@ -85,12 +86,12 @@ class EvaluationError(RuntimeError):
 
 
 class EvaluatorNode:
-    def __init__(self, params: EvaluatorParams, world: World, robot: RobotModel) -> None:
+    def __init__(self, params: EvaluatorParams, world: World, robot: RobotModel, control_period: float) -> None:
         self.params = params
         self.world = world
         self.robot = robot
         self.world_frame = rospy.get_param("sim_bridge/world_frame", "map")
-        self.control_period = float(rospy.get_param("sim_bridge/control_period", 0.1))
+        self.control_period = control_period
         self._lock = threading.Condition()
         # Statuses by episode index: the first (step 0, right after the reset), the latest, and the first one with
         # an outcome. Kept by index because the first may arrive before reset_episode's answer names the episode.
@@ -290,14 +291,13 @@ def main() -> None:
     started = time.monotonic()
     try:
         params = ros_params.load(EvaluatorParams, "~")
-        world = load_world(rospy.get_param("sim_bridge/world", "Env-1"))
-        robot = get_robot(rospy.get_param("sim_bridge/robot", "rosbot"))
+        world, robot, control_period = BridgeWorld()()
         targets = targets_for(world, robot, params.targets or None)
         targets = targets.first(params.episodes)
         output_dir = Path(params.output_dir).expanduser()
         rospy.loginfo("evaluator: %s on %d pairs of %s through the move_base action, seed %d, into %s",
                       params.planner, len(targets.pairs), world.name, params.seed, output_dir)
-        evaluator = EvaluatorNode(params, world, robot)
+        evaluator = EvaluatorNode(params, world, robot, control_period)
         records = evaluator.run(targets)
         judged = ({"judge": "planner", "goal_tolerance": params.goal_tolerance,
                    "planner_succeeded_off_goal": evaluator.off_goal} if params.judge == "planner" else

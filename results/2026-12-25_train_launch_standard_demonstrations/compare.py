@@ -1,6 +1,6 @@
 """The figure compare.png: training success (the agent's own episodes, last 100) and validations over environment
-steps of the main job on the slower machine, both rewards, without (runs 24, 25) and with (runs 26-28; run 28
-seed 1, the others seed 0) the baseline's demonstrations in the first 10,000 steps.
+steps of the main job on the slower machine, both rewards, without (runs 24, 25) and with (runs 26-30; seeds 0, 0,
+1, 2, 1) the baseline's demonstrations in the first 10,000 steps.
 Run from the package root: python results/2026-12-25_train_launch_standard_demonstrations/compare.py"""
 import csv
 from collections import deque
@@ -18,7 +18,11 @@ RUNS = [("2026-12-25_train_launch_run24", "run 24: shaped, no demonstrations", "
         ("2026-12-25_train_launch_standard_demonstrations", "run 27: standard, 10,000 demonstrated steps",
          "#c55a11", 10000, "-"),
         ("2026-12-25_train_launch_demonstrations_seed1", "run 28: shaped, 10,000 demonstrated steps, seed 1",
-         "#548235", 10000, "-")]
+         "#548235", 10000, "-"),
+        ("2026-12-25_train_launch_demonstrations_seed2", "run 29: shaped, 10,000 demonstrated steps, seed 2",
+         "#7030a0", 10000, "-"),
+        ("2026-12-25_train_launch_standard_demonstrations_seed1", "run 30: standard, 10,000 demonstrated steps, seed 1",
+         "#bf9000", 10000, "-")]
 
 
 def agent_curve(folder, demonstration_steps):

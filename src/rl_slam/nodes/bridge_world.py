@@ -1,4 +1,5 @@
-"""The simulator bridge's world, for the nodes that plan on its known map (the baseline)."""
+"""The simulator bridge's world, robot and control period, for the nodes that simulate or plan on them without ROS
+(training's validation and evaluation, the evaluator, the baseline)."""
 
 from __future__ import annotations
 
@@ -16,14 +17,11 @@ class BridgeWorld:
     ~load_world does. An unknown world raises WorldError (a ValueError), and the next call tries again."""
 
     def __init__(self) -> None:
-        self._names: Optional[Tuple[str, str, float]] = None
-        self._known: Optional[Tuple[World, RobotModel, float]] = None
+        self._loaded: Optional[Tuple[Tuple[str, str, float], Tuple[World, RobotModel, float]]] = None
 
     def __call__(self) -> Tuple[World, RobotModel, float]:
         names = (rospy.get_param("sim_bridge/world", "Env-1"), rospy.get_param("sim_bridge/robot", "rosbot"),
                  float(rospy.get_param("sim_bridge/control_period", 0.1)))
-        if names != self._names:
-            self._known = load_world(names[0]), get_robot(names[1]), names[2]
-            self._names = names
-        assert self._known is not None
-        return self._known
+        if self._loaded is None or self._loaded[0] != names:
+            self._loaded = names, (load_world(names[0]), get_robot(names[1]), names[2])
+        return self._loaded[1]
